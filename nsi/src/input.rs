@@ -1,0 +1,43 @@
+//! Opening a stream source: plain ASCII, or gzip detected by its magic bytes (`1f 8b`).
+//! Binary NSI (magic `cc`) is recognised and reported until its reader exists.
+
+use std::io::{self, BufRead, BufReader, Read};
+
+/// The encoding found in a stream's first bytes.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    Ascii,
+    Gzip,
+    Binary,
+}
+
+/// Looks at the first bytes without consuming them.
+pub fn sniff<R: BufRead>(r: &mut R) -> io::Result<Encoding> {
+    let head = r.fill_buf()?;
+    Ok(match head {
+        [0x1f, 0x8b, ..] => Encoding::Gzip,
+        [0xcc, ..] => Encoding::Binary,
+        _ => Encoding::Ascii,
+    })
+}
+
+/// Wraps `r` so that gzip input reads decompressed. Concatenated gzip members are read
+/// whole, as `gzip` itself does.
+pub fn decompressed<'a, R: Read + 'a>(r: R) -> io::Result<(Encoding, Box<dyn Read + 'a>)> {
+    let mut r = BufReader::with_capacity(1 << 16, r);
+    let enc = sniff(&mut r)?;
+    Ok(match enc {
+        Encoding::Gzip => {
+            let mut inner =
+                BufReader::with_capacity(1 << 16, flate2::bufread::MultiGzDecoder::new(r));
+            let inner_enc = sniff(&mut inner)?;
+            let enc = if inner_enc == Encoding::Binary {
+                Encoding::Binary
+            } else {
+                Encoding::Gzip
+            };
+            (enc, Box::new(inner))
+        }
+        _ => (enc, Box::new(r)),
+    })
+}

@@ -1,0 +1,2 @@
+//! Nodal: a Nodal Scene Interface renderer.
+pub use nodal_nsi as nsi;
