@@ -10,11 +10,15 @@
 //! - [`diagnostic`]: levels, numeric codes and source locations of every message.
 //! - [`ascii`]: the incremental ASCII stream reader and the stream writer.
 //! - [`input`]: opening a byte source, with gzip detected by its magic bytes.
+//! - [`evaluate`]: the `Evaluate` call: other streams spliced in, with `${VAR}` file names
+//!   ([`expand`]) and a guard against streams that include themselves.
 
 pub mod arg;
 pub mod ascii;
 pub mod command;
 pub mod diagnostic;
+pub mod evaluate;
+pub mod expand;
 pub mod input;
 pub mod nsi_str;
 pub mod types;
