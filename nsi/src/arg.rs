@@ -214,7 +214,9 @@ impl Arg {
     }
 
     /// Makes each item a tuple of `n` elements (sets `IsArray`); the count is recomputed.
-    pub fn array_len(mut self, n: usize) -> Arg {
+    /// `n` is a `usize` or, as the `nsi` crate 0.10 takes it, a `NonZeroUsize`.
+    pub fn array_len(mut self, n: impl ArrayLength) -> Arg {
+        let n = n.get();
         self.array_length = n;
         self.flags = self.flags.with(Flags::IS_ARRAY);
         self.count = self
@@ -363,6 +365,24 @@ impl Arg {
             Values::Pointer(v) => Some(v),
             _ => None,
         }
+    }
+}
+
+/// An array length for [`Arg::array_len`]: `usize` (a literal like `2` still infers as
+/// `usize`, this being the only integer type here) or `NonZeroUsize`.
+pub trait ArrayLength {
+    fn get(self) -> usize;
+}
+
+impl ArrayLength for usize {
+    fn get(self) -> usize {
+        self
+    }
+}
+
+impl ArrayLength for std::num::NonZeroUsize {
+    fn get(self) -> usize {
+        std::num::NonZeroUsize::get(self)
     }
 }
 
