@@ -11,7 +11,8 @@ pub enum Encoding {
     Binary,
 }
 
-/// Looks at the first bytes without consuming them.
+/// Looks at the first bytes without consuming them. Only what `r` has buffered is seen:
+/// the first two bytes must be in its buffer (as [`decompressed`] ensures).
 pub fn sniff<R: BufRead>(r: &mut R) -> io::Result<Encoding> {
     let head = r.fill_buf()?;
     Ok(match head {
@@ -23,8 +24,20 @@ pub fn sniff<R: BufRead>(r: &mut R) -> io::Result<Encoding> {
 
 /// Wraps `r` so that gzip input reads decompressed. Concatenated gzip members are read
 /// whole, as `gzip` itself does.
-pub fn decompressed<'a, R: Read + 'a>(r: R) -> io::Result<(Encoding, Box<dyn Read + 'a>)> {
-    let mut r = BufReader::with_capacity(1 << 16, r);
+pub fn decompressed<'a, R: Read + 'a>(mut r: R) -> io::Result<(Encoding, Box<dyn Read + 'a>)> {
+    // A source may hand out one byte per read, so that one `fill_buf` could show `1f`
+    // without its `8b`: the magic is read whole first, then put back in front.
+    let mut head = [0u8; 2];
+    let mut n = 0;
+    while n < head.len() {
+        match r.read(&mut head[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    let mut r = BufReader::with_capacity(1 << 16, io::Cursor::new(head).take(n as u64).chain(r));
     let enc = sniff(&mut r)?;
     Ok(match enc {
         Encoding::Gzip => {

@@ -67,6 +67,11 @@ impl<'r> Lexer<'r> {
         self.io_error.take()
     }
 
+    /// The bytes the buffer holds: 256 KiB, or the longest token seen if that is longer.
+    pub fn capacity(&self) -> usize {
+        self.buf.capacity()
+    }
+
     /// Bytes consumed so far.
     pub fn offset(&self) -> u64 {
         self.base + self.pos as u64

@@ -88,17 +88,23 @@ fn parse_int(s: &[u8]) -> Option<i64> {
         [b'+', rest @ ..] => (false, rest),
         _ => (false, s),
     };
-    if digits.is_empty() || digits.len() > 19 {
+    if digits.is_empty() {
         return None;
     }
-    let mut v: i64 = 0;
+    // The magnitude is accumulated unsigned so that i64::MIN, whose magnitude is no i64,
+    // parses; the checked arithmetic bounds the width, so leading zeros do not count.
+    let mut v: u64 = 0;
     for &d in digits {
         if !d.is_ascii_digit() {
             return None;
         }
-        v = v.checked_mul(10)?.checked_add(i64::from(d - b'0'))?;
+        v = v.checked_mul(10)?.checked_add(u64::from(d - b'0'))?;
     }
-    Some(if neg { -v } else { v })
+    if neg {
+        0i64.checked_sub_unsigned(v)
+    } else {
+        i64::try_from(v).ok()
+    }
 }
 
 impl Number for i32 {
@@ -160,6 +166,13 @@ impl<'r> Reader<'r> {
         self.summary
     }
 
+    /// The size of the read buffer in bytes. It stays at 256 KiB whatever the stream's
+    /// size, unless one token (a huge string) is longer; tests use this to prove that a
+    /// stream is never loaded whole.
+    pub fn buffer_capacity(&self) -> usize {
+        self.lex.capacity()
+    }
+
     fn location(&self, p: Pos) -> Location {
         Location {
             source: self.source.clone(),
@@ -181,6 +194,13 @@ impl<'r> Reader<'r> {
 
     fn error_at(&mut self, p: Pos, code: Code, message: String) {
         self.diag(Level::Error, p, code, message);
+    }
+
+    /// The position of the next token, past whitespace and comments: where a diagnostic
+    /// about that token must point.
+    fn next_pos(&mut self) -> Pos {
+        self.lex.peek();
+        self.lex.pos()
     }
 
     fn error(&mut self, code: Code, message: String) {
@@ -422,9 +442,9 @@ impl<'r> Reader<'r> {
     fn param(&mut self, command: &str) -> Result<Option<Arg>, Dropped> {
         let name = self.string_token()?;
         let shown = name.lossy().into_owned();
-        let type_at = self.lex.pos();
+        let type_at = self.next_pos();
         let typestr = self.expect_string(command, &format!("the type of \"{shown}\""))?;
-        let count_at = self.lex.pos();
+        let count_at = self.next_pos();
         let count = self.expect_number::<i64>(command, &format!("the count of \"{shown}\""));
         let spec = parse_typespec(typestr.as_bytes());
         let (spec, count) = match (spec, count) {
@@ -476,7 +496,7 @@ impl<'r> Reader<'r> {
             self.skip_values()?;
             return Ok(None);
         };
-        let values_at = self.lex.pos();
+        let values_at = self.next_pos();
         let values = match spec.ty.scalar() {
             Scalar::F32 => self
                 .values::<f32>(expected, &shown)?
@@ -544,7 +564,7 @@ impl<'r> Reader<'r> {
         expected: usize,
         shown: &str,
     ) -> Result<Option<Vec<T>>, Dropped> {
-        let at = self.lex.pos();
+        let at = self.next_pos();
         let mut out: Vec<T> = Vec::with_capacity(expected.min(1 << 16));
         let mut bad = false;
         let mut found = 0usize;
@@ -598,7 +618,10 @@ impl<'r> Reader<'r> {
                         T::parse(s).ok_or_else(|| String::from_utf8_lossy(s).into_owned())
                     }) {
                         Ok(v) => {
-                            out.push(v);
+                            // A count of 0 still takes one bare value, as an extra.
+                            if out.len() < expected {
+                                out.push(v);
+                            }
                             found += 1;
                         }
                         Err(text) => {
@@ -632,13 +655,16 @@ impl<'r> Reader<'r> {
 
     /// String values: a bracketed list or one bare string.
     fn strings(&mut self, expected: usize, shown: &str) -> Result<Option<Vec<NsiStr>>, Dropped> {
-        let at = self.lex.pos();
+        let at = self.next_pos();
         let mut out = Vec::with_capacity(expected.min(1 << 12));
         let mut found = 0usize;
         let mut bad = false;
         match self.lex.peek() {
             Some(b'"') => {
-                out.push(self.string_token()?);
+                let s = self.string_token()?;
+                if expected > 0 {
+                    out.push(s);
+                }
                 found = 1;
             }
             Some(b'[') => {
@@ -666,7 +692,7 @@ impl<'r> Reader<'r> {
                             if !bad {
                                 self.error_at(
                                     p,
-                                    Code::BAD_NUMBER,
+                                    Code::UNEXPECTED_TOKEN,
                                     format!("parameter \"{shown}\": expected a quoted string, found '{text}'; parameter ignored"),
                                 );
                             }

@@ -50,10 +50,10 @@ impl<W: Write> Writer<W> {
 
 impl<W: Write> CommandSink for Writer<W> {
     fn command(&mut self, command: Command, _origin: Option<&Location>) {
-        if self.error.is_none() {
-            if let Err(e) = self.write(&command) {
-                self.error = Some(e);
-            }
+        if self.error.is_none()
+            && let Err(e) = self.write(&command)
+        {
+            self.error = Some(e);
         }
     }
 }
@@ -131,12 +131,21 @@ pub fn format_command(out: &mut Vec<u8>, cmd: &Command) {
 }
 
 fn push_f32(out: &mut Vec<u8>, v: f32) {
+    // ryu writes every NaN as `NaN`; the sign is kept as `-NaN`, which the reader (like
+    // C's strtod) reads back. NaN payloads have no spelling and become the quiet NaN.
+    if v.is_nan() && v.is_sign_negative() {
+        out.push(b'-');
+    }
     let mut b = ryu::Buffer::new();
     let s = b.format(v);
     out.extend_from_slice(s.strip_suffix(".0").unwrap_or(s).as_bytes());
 }
 
 fn push_f64(out: &mut Vec<u8>, v: f64) {
+    // See push_f32 for NaN.
+    if v.is_nan() && v.is_sign_negative() {
+        out.push(b'-');
+    }
     let mut b = ryu::Buffer::new();
     let s = b.format(v);
     out.extend_from_slice(s.strip_suffix(".0").unwrap_or(s).as_bytes());
