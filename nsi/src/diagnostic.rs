@@ -60,6 +60,15 @@ impl Code {
     pub const MISSING_ARGUMENT: Code = Code(2002);
     pub const UNKNOWN_VALUE: Code = Code(2003);
     pub const NOT_AVAILABLE: Code = Code(2004);
+    pub const UNKNOWN_NODE: Code = Code(3001);
+    pub const NODE_EXISTS: Code = Code(3002);
+    pub const PROTECTED_NODE: Code = Code(3003);
+    pub const UNKNOWN_NODE_TYPE: Code = Code(3004);
+    pub const CYCLE: Code = Code(3005);
+    pub const INVALID_ATTRIBUTE: Code = Code(3006);
+    pub const INVALID_GEOMETRY: Code = Code(3007);
+    pub const BAD_CONNECTION: Code = Code(3008);
+    pub const IGNORED_COMMAND: Code = Code(3009);
     pub const IO: Code = Code(4001);
 }
 
