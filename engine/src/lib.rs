@@ -45,6 +45,13 @@ impl Engine {
 
 impl CommandSink for Engine {
     fn command(&mut self, command: Command, origin: Option<&Location>) {
+        // Expanded now rather than at synchronize: the included commands take the
+        // Evaluate's place in the queue, before any edit made after it.
+        if let Command::Evaluate { args } = &command {
+            let report = self.report.clone();
+            nodal_nsi::evaluate::evaluate(args, origin, self, &*report);
+            return;
+        }
         self.queue.push((command, origin.cloned()));
     }
 }
