@@ -2,29 +2,92 @@
 //! attribute resolution and instancing.
 //!
 //! Edits arrive as [`Command`]s (the engine is a [`CommandSink`]) and are queued; they are
-//! applied to the ECS world on [`Engine::synchronize`], which returns a [`ChangeReport`].
+//! applied to the ECS world on [`Engine::synchronize`], which brings the path tree (world
+//! matrices and resolved attributes per instance) up to date, recomputing only what lies
+//! downstream of an edit, and returns a [`ChangeReport`].
 
-use nodal_nsi::{Command, CommandSink, Location, Report};
+use bevy_ecs::prelude::*;
+use nodal_nsi::{Command, CommandSink, Location, NsiStr, Report};
+use std::collections::HashMap;
 use std::sync::Arc;
 
+mod apply;
+pub mod attributes;
 mod change;
+pub mod connection;
+mod dirty;
+mod dump;
+pub mod geometry;
+mod instances;
+mod lifecycle;
+pub mod node;
+pub mod paths;
+pub mod resolve;
+mod sources;
+mod update;
+mod view;
+pub mod xform;
 
 pub use change::ChangeReport;
+pub use node::NodeType;
+pub use view::{AttrView, CameraView, InstanceView, OutputsView, ValueView};
 
 /// The shared reporter every diagnostic of a context goes to.
 pub type Reporter = Arc<dyn Report + Send + Sync>;
+
+/// Per-entity results that depend only on the entity's own state; dropped when it changes.
+#[derive(Default)]
+struct Caches {
+    xform: HashMap<Entity, Arc<xform::Motion>>,
+    candidates: HashMap<Entity, Arc<Vec<resolve::Candidate>>>,
+    instances: HashMap<Entity, Arc<Vec<instances::Element>>>,
+    /// The last decode of each reachable geometry (`Err`: reported, skipped).
+    geometry: HashMap<Entity, Result<geometry::GeometryDecl, String>>,
+}
 
 /// The scene of one render context.
 pub struct Engine {
     report: Reporter,
     queue: Vec<(Command, Option<Location>)>,
+    world: World,
+    root: Entity,
+    global: Entity,
+    next_seq: u64,
+    paths: paths::Paths,
+    caches: Caches,
 }
 
 impl Engine {
     pub fn new(report: Reporter) -> Engine {
+        let mut world = World::new();
+        world.init_resource::<node::Handles>();
+        let spawn = |world: &mut World, handle: &str, ty| {
+            let e = world
+                .spawn((
+                    node::Node {
+                        handle: handle.into(),
+                        ty,
+                    },
+                    attributes::Attributes::default(),
+                ))
+                .id();
+            world
+                .resource_mut::<node::Handles>()
+                .0
+                .insert(handle.into(), e);
+            e
+        };
+        let root = spawn(&mut world, nodal_nsi::ROOT, NodeType::Root);
+        let global = spawn(&mut world, nodal_nsi::GLOBAL, NodeType::Global);
         Engine {
             report,
             queue: Vec::new(),
+            world,
+            root,
+            global,
+            next_seq: 0,
+            paths: paths::Paths::new(root),
+            caches: Caches::default(),
         }
     }
 
@@ -36,10 +99,39 @@ impl Engine {
     /// Applies every queued edit and brings the resolved scene up to date.
     pub fn synchronize(&mut self) -> ChangeReport {
         let mut report = ChangeReport::default();
-        for (_cmd, _origin) in self.queue.drain(..) {
+        let mut dirty = dirty::Dirty::default();
+        let queue = std::mem::take(&mut self.queue);
+        for (cmd, origin) in queue {
             report.commands_applied += 1;
+            self.apply(cmd, origin.as_ref(), &mut dirty);
         }
+        self.update(dirty, &mut report);
+        self.world.clear_trackers();
         report
+    }
+
+    /// Edits waiting for the next [`Engine::synchronize`].
+    pub fn pending(&self) -> usize {
+        self.queue.len()
+    }
+
+    fn entity(&self, handle: &[u8]) -> Option<Entity> {
+        self.world
+            .resource::<node::Handles>()
+            .0
+            .get(handle)
+            .copied()
+    }
+
+    fn handle_of(&self, e: Entity) -> NsiStr {
+        self.world
+            .get::<node::Node>(e)
+            .map(|n| n.handle.clone())
+            .unwrap_or_default()
+    }
+
+    fn type_of(&self, e: Entity) -> Option<&NodeType> {
+        self.world.get::<node::Node>(e).map(|n| &n.ty)
     }
 }
 

@@ -1,0 +1,84 @@
+use nodal_engine::{Engine, ValueView};
+use nodal_nsi::ascii::read_stream;
+use nodal_nsi::diagnostic::Collect;
+use std::sync::Arc;
+
+fn engine(src: &str) -> (Engine, Arc<Collect>) {
+    let c = Arc::new(Collect::default());
+    let mut e = Engine::new(c.clone());
+    read_stream(src.as_bytes(), "t.nsi", &mut e, &*c);
+    e.synchronize();
+    (e, c)
+}
+
+#[test]
+fn two_transforms_two_instances() {
+    let (mut e, c) = engine(
+        r#"
+Create "m" "mesh"
+SetAttribute "m" "P" "point" 3 [0 0 0 1 0 0 0 1 0] "nvertices" "int" 1 3
+Create "t1" "transform"
+SetAttribute "t1" "transformationmatrix" "doublematrix" 1 [1 0 0 0 0 1 0 0 0 0 1 0 5 0 0 1]
+Create "t2" "transform"
+Connect "m" "" "t1" "objects"
+Connect "m" "" "t2" "objects"
+Connect "t1" "" ".root" "objects"
+Connect "t2" "" ".root" "objects"
+Create "a" "attributes"
+SetAttribute "a" "visibility" "int" 1 0 "visibility.camera" "int" 1 1
+Connect "a" "" "t1" "geometryattributes"
+Create "s" "shader"
+Connect "s" "" "a" "surfaceshader"
+"#,
+    );
+    assert!(c.take().is_empty());
+    let inst = e.instances();
+    assert_eq!(inst.len(), 2);
+    assert_eq!(
+        inst[0]
+            .path
+            .iter()
+            .map(|h| h.to_string())
+            .collect::<Vec<_>>(),
+        [".root", "t1", "m"]
+    );
+    assert_eq!(inst[0].world.nsi_array()[12], 5.0);
+    assert_eq!(inst[1].world.nsi_array()[12], 0.0);
+    let names: Vec<String> = inst[0]
+        .attributes
+        .iter()
+        .map(|a| a.name.to_string())
+        .collect();
+    assert_eq!(names, ["surfaceshader", "visibility", "visibility.camera"]);
+    assert_eq!(
+        inst[0].attributes[0].value,
+        ValueView::Connected("s".into())
+    );
+    assert!(inst[1].attributes.is_empty());
+    e.check_integrity().unwrap();
+
+    // Move t2: one instance moves, no BLAS work.
+    read_stream(
+        &br#"SetAttribute "t2" "transformationmatrix" "doublematrix" 1 [1 0 0 0 0 1 0 0 0 0 1 0 0 7 0 1]"#[..],
+        "edit",
+        &mut e,
+        &*c,
+    );
+    let r = e.synchronize();
+    assert_eq!(r.instances_moved, 1);
+    assert!(r.blas_build.is_empty() && r.blas_refit.is_empty());
+    // No-op sync.
+    assert!(e.synchronize().is_empty());
+    // Cycle rejected.
+    read_stream(
+        &br#"Connect "t1" "" "t1" "objects" Connect ".root" "" "t2" "objects""#[..],
+        "cyc",
+        &mut e,
+        &*c,
+    );
+    e.synchronize();
+    let d = c.take();
+    assert_eq!(d.len(), 2, "{d:?}");
+    assert!(d[0].message.contains("cycle"), "{}", d[0]);
+    println!("{}\n{}", d[0], d[1]);
+}
