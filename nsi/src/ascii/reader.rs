@@ -454,11 +454,11 @@ impl<'r> Reader<'r> {
                     Code::UNKNOWN_TYPE,
                     format!("parameter \"{shown}\": {msg}; parameter ignored"),
                 );
-                self.skip_values()?;
+                self.skip_values(&shown)?;
                 return Ok(None);
             }
             (Ok(_), Err(Dropped)) => {
-                self.skip_values()?;
+                self.skip_values(&shown)?;
                 return Ok(None);
             }
             (Ok(spec), Ok(c)) if c < 0 => {
@@ -468,7 +468,7 @@ impl<'r> Reader<'r> {
                     Code::BAD_COUNT,
                     format!("parameter \"{shown}\": negative count {c}"),
                 );
-                self.skip_values()?;
+                self.skip_values(&shown)?;
                 return Ok(None);
             }
             (Ok(spec), Ok(c)) => (spec, c as u64),
@@ -479,7 +479,7 @@ impl<'r> Reader<'r> {
                 Code::POINTER_IN_STREAM,
                 format!("parameter \"{shown}\": pointer data cannot be carried by a stream; parameter ignored"),
             );
-            self.skip_values()?;
+            self.skip_values(&shown)?;
             return Ok(None);
         }
         let al = spec.array_length.unwrap_or(1);
@@ -493,7 +493,7 @@ impl<'r> Reader<'r> {
                 Code::BAD_COUNT,
                 format!("parameter \"{shown}\": count {count} is too large"),
             );
-            self.skip_values()?;
+            self.skip_values(&shown)?;
             return Ok(None);
         };
         let values_at = self.next_pos();
@@ -701,6 +701,17 @@ impl<'r> Reader<'r> {
                     }
                 }
             }
+            Some(b) if b != b']' && !self.next_is_keyword() => {
+                // A bare number or word: like a bad number, it drops this parameter only.
+                let p = self.lex.pos();
+                let text = self.lex.bare(|s| String::from_utf8_lossy(s).into_owned());
+                self.error_at(
+                    p,
+                    Code::UNEXPECTED_TOKEN,
+                    format!("parameter \"{shown}\": expected a quoted string, found '{text}'; parameter ignored"),
+                );
+                return Ok(None);
+            }
             _ => {
                 let what = self.describe_next();
                 self.error(
@@ -720,6 +731,14 @@ impl<'r> Reader<'r> {
     }
 
     fn unclosed<T>(&mut self, shown: &str) -> Result<T, Dropped> {
+        // A '[' inside a list is more likely a nested list than a missing ']'.
+        if self.lex.peek() == Some(b'[') {
+            self.error(
+                Code::UNEXPECTED_TOKEN,
+                format!("parameter \"{shown}\": '[' inside a value list (lists do not nest); command dropped"),
+            );
+            return Err(Dropped);
+        }
         let found = self.describe_next();
         self.error(
             Code::UNEXPECTED_END,
@@ -729,7 +748,7 @@ impl<'r> Reader<'r> {
     }
 
     /// Skips the values of a parameter that is being ignored.
-    fn skip_values(&mut self) -> Result<(), Dropped> {
+    fn skip_values(&mut self, shown: &str) -> Result<(), Dropped> {
         match self.lex.peek() {
             Some(b'[') => {
                 self.lex.bump();
@@ -742,10 +761,10 @@ impl<'r> Reader<'r> {
                         Some(b'"') => {
                             self.string_token()?;
                         }
-                        Some(b'[') | None => return self.unclosed("(ignored)"),
+                        Some(b'[') | None => return self.unclosed(shown),
                         Some(_) => {
                             if self.next_is_keyword() {
-                                return self.unclosed("(ignored)");
+                                return self.unclosed(shown);
                             }
                             self.lex.bare(|_| ());
                         }

@@ -10,6 +10,8 @@ mod writer;
 use nodal_nsi::ascii::{ReadSummary, Reader, write_commands};
 use nodal_nsi::diagnostic::Collect;
 use nodal_nsi::{Code, Command, Diagnostic, Level};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::io::{self, Read};
 
 /// The source name every helper passes to the reader.
@@ -157,4 +159,76 @@ impl Read for Trickle<'_> {
         self.data = &self.data[n..];
         Ok(n)
     }
+}
+
+/// Counts the bytes each thread has allocated and not freed, so that a test can measure
+/// the peak memory of the work it does itself, whatever other tests run meanwhile.
+struct Counting;
+
+thread_local! {
+    static LIVE: Cell<isize> = const { Cell::new(0) };
+    static PEAK: Cell<isize> = const { Cell::new(0) };
+}
+
+fn count(delta: isize) {
+    // `try_with`: allocations during thread teardown are not counted.
+    let _ = LIVE.try_with(|live| {
+        let now = live.get() + delta;
+        live.set(now);
+        let _ = PEAK.try_with(|peak| peak.set(peak.get().max(now)));
+    });
+}
+
+// SAFETY: every call is forwarded to the system allocator unchanged.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            count(layout.size() as isize);
+        }
+        p
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc_zeroed(layout) };
+        if !p.is_null() {
+            count(layout.size() as isize);
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        count(-(layout.size() as isize));
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            count(new_size as isize - layout.size() as isize);
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// Runs `f` and returns its result with the most memory it held at once (bytes allocated
+/// on this thread beyond what was live before).
+pub fn peak_memory<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    let before = LIVE.with(Cell::get);
+    PEAK.with(|p| p.set(before));
+    let r = f();
+    let peak = PEAK.with(Cell::get);
+    (r, (peak - before).max(0) as usize)
+}
+
+#[test]
+fn peak_memory_sees_allocations() {
+    let ((), peak) = peak_memory(|| {
+        let v = vec![1u8; 3 << 20];
+        assert_eq!(v.len(), 3 << 20);
+    });
+    assert!((3 << 20..4 << 20).contains(&peak), "{peak}");
 }

@@ -786,20 +786,25 @@ fn a_huge_stream_is_read_in_bounded_memory() {
         produced: produced.clone(),
     };
     let report = Collect::default();
-    let mut reader = Reader::new(src, SOURCE, &report);
-    let mut n = 0u64;
     let mut read_before_first = 0;
-    while let Some((c, _)) = reader.next_command() {
-        if n == 0 {
-            read_before_first = produced.get();
-            assert_eq!(c.args().len(), 2);
-            assert_eq!(c.args()[0].as_f32().unwrap()[..3], [0.5, -1.0, 2e-3]);
-            assert_eq!(c.args()[1].as_strings().unwrap()[0].len(), 3000);
+    let (n, peak) = peak_memory(|| {
+        let mut reader = Reader::new(src, SOURCE, &report);
+        let mut n = 0u64;
+        while let Some((c, _)) = reader.next_command() {
+            if n == 0 {
+                read_before_first = produced.get();
+                assert_eq!(c.args().len(), 2);
+                assert_eq!(c.args()[0].as_f32().unwrap()[..3], [0.5, -1.0, 2e-3]);
+                assert_eq!(c.args()[1].as_strings().unwrap()[0].len(), 3000);
+            }
+            n += 1;
+            assert_eq!(reader.buffer_capacity(), 1 << 18);
         }
-        n += 1;
-        assert_eq!(reader.buffer_capacity(), 1 << 18);
-    }
+        n
+    });
     assert!(report.take().is_empty());
+    // Everything the reader held at once: its buffers and one command.
+    assert!(peak < 1 << 20, "{peak} bytes");
     assert_eq!(n, blocks);
     assert_eq!(produced.get(), blocks * 8192);
     assert!(read_before_first <= 1 << 19, "{read_before_first}");

@@ -1,0 +1,2 @@
+Create "m" "mesh"
+Connect "m" "" ".root"

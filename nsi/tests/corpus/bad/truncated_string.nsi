@@ -1,0 +1,2 @@
+Create "m" "mesh"
+SetAttribute "m" "s" "string" 1 "half a str

@@ -1,0 +1,4 @@
+Create "a" "mesh"
+SetAttribute "a" "name" "string" 1 "no closing quote
+End
+RenderControl
