@@ -9,22 +9,20 @@ use bevy_ecs::prelude::*;
 use nodal_nsi::{NsiStr, Type};
 
 /// The attributes nodes feeding `node` at its own level, in precedence order (see
-/// `Rank::position`).
+/// `Rank::position`). Only `attributes` nodes are sources; anything else connected there
+/// is ignored.
 pub fn attribute_sources(world: &World, node: Entity) -> Vec<Entity> {
-    let mut v: Vec<Entity> = incoming(world, node, Some(b"geometryattributes"))
-        .into_iter()
-        .map(|l| l.from)
-        .collect();
+    let is = |e: Entity, ty: NodeType| world.get::<Node>(e).is_some_and(|n| n.ty == ty);
+    let feeding = |n: Entity| {
+        incoming(world, n, Some(b"geometryattributes"))
+            .into_iter()
+            .map(|l| l.from)
+            .filter(|&a| is(a, NodeType::Attributes))
+    };
+    let mut v: Vec<Entity> = feeding(node).collect();
     for membership in outgoing(world, node, Some(b"members")) {
-        let is_set = world
-            .get::<Node>(membership.to)
-            .is_some_and(|n| n.ty == NodeType::Set);
-        if is_set {
-            v.extend(
-                incoming(world, membership.to, Some(b"geometryattributes"))
-                    .into_iter()
-                    .map(|l| l.from),
-            );
+        if is(membership.to, NodeType::Set) {
+            v.extend(feeding(membership.to));
         }
     }
     v

@@ -84,20 +84,22 @@ impl Engine {
     }
 
     fn winner_view(&self, name: &NsiStr, w: &Winner, conditional: &[(Entity, Winner)]) -> AttrView {
+        let mut conditional: Vec<(NsiStr, ValueView, NsiStr)> = conditional
+            .iter()
+            .map(|(r, cw)| {
+                (
+                    self.handle_of(*r),
+                    self.value_view(&cw.value),
+                    self.handle_of(cw.from),
+                )
+            })
+            .collect();
+        conditional.sort_by(|a, b| a.0.cmp(&b.0));
         AttrView {
             name: name.clone(),
             value: self.value_view(&w.value),
             from: self.handle_of(w.from),
-            conditional: conditional
-                .iter()
-                .map(|(r, cw)| {
-                    (
-                        self.handle_of(*r),
-                        self.value_view(&cw.value),
-                        self.handle_of(cw.from),
-                    )
-                })
-                .collect(),
+            conditional,
         }
     }
 

@@ -82,3 +82,27 @@ Connect "s" "" "a" "surfaceshader"
     assert!(d[0].message.contains("cycle"), "{}", d[0]);
     println!("{}\n{}", d[0], d[1]);
 }
+
+#[test]
+fn non_attributes_source_ignored() {
+    let (mut e, _c) = engine(
+        r#"
+Create "m0" "mesh" Create "t0" "transform" Create "a0" "attributes"
+SetAttribute "m0" "P" "point" 3 [0 0 0 1 0 0 0 1 0] "nvertices" "int" 1 3
+Connect "m0" "" ".root" "objects"
+Connect "t0" "" "m0" "geometryattributes"
+"#,
+    );
+    read_stream(
+        &br#"Connect "a0" "" "t0" "geometryattributes""#[..],
+        "x",
+        &mut e,
+        &*_c,
+    );
+    e.synchronize();
+    assert!(
+        e.instances()[0].attributes.is_empty(),
+        "{:?}",
+        e.instances()[0].attributes
+    );
+}

@@ -1,0 +1,307 @@
+//! Property: after any sequence of edits, the incrementally maintained scene equals the
+//! same scene rebuilt from scratch, the ECS graph is consistent, and a synchronize with no
+//! edits changes nothing.
+
+use nodal_engine::Engine;
+use nodal_nsi::{Arg, Command, NsiStr, Report, Values};
+use proptest::prelude::*;
+use std::sync::Arc;
+
+struct Quiet;
+impl Report for Quiet {
+    fn report(&self, _: nodal_nsi::Diagnostic) {}
+}
+
+const NODES: &[(&str, &str)] = &[
+    ("t0", "transform"),
+    ("t1", "transform"),
+    ("t2", "transform"),
+    ("m0", "mesh"),
+    ("m1", "mesh"),
+    ("a0", "attributes"),
+    ("a1", "attributes"),
+    ("a2", "attributes"),
+    ("s0", "set"),
+    ("i0", "instances"),
+    ("sh0", "shader"),
+    ("sh1", "shader"),
+    ("c0", "perspectivecamera"),
+    (".root", "root"),
+];
+
+fn pick(names: &'static [&'static str]) -> impl Strategy<Value = usize> {
+    proptest::sample::select(names).prop_map(|n| NODES.iter().position(|(h, _)| *h == n).unwrap())
+}
+
+fn handle() -> impl Strategy<Value = usize> {
+    0..NODES.len()
+}
+
+fn h(i: usize) -> NsiStr {
+    NODES[i].0.into()
+}
+
+fn matrix(tx: f64, s: f64) -> Arg {
+    Arg::double_matrix(
+        "transformationmatrix",
+        &[[
+            s, 0., 0., 0., 0., s, 0., 0., 0., 0., s, 0., tx, 0.5, -tx, 1.,
+        ]],
+    )
+}
+
+fn attr_arg() -> impl Strategy<Value = Arg> {
+    prop_oneof![
+        (0..2i32).prop_map(|v| Arg::integer("visibility", &[v])),
+        (0..2i32).prop_map(|v| Arg::integer("visibility.camera", &[v])),
+        (-1..3i32).prop_map(|v| Arg::integer("visibility.priority", &[v])),
+        (-1..3i32).prop_map(|v| Arg::integer("visibility.camera.priority", &[v])),
+        (0..3u8).prop_map(|v| Arg::triples(
+            "Cs",
+            nodal_nsi::Type::Color,
+            &[[f32::from(v), 0.5, 1.0]]
+        )),
+        (0..3i32).prop_map(|v| Arg::integer("Cs.priority", &[v])),
+        (0..2i32).prop_map(|v| Arg::integer("matte", &[v])),
+    ]
+}
+
+fn mesh_args(valid: bool) -> Vec<Arg> {
+    let p = Arg::triples(
+        "P",
+        nodal_nsi::Type::Point,
+        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [1., 1., 0.]],
+    );
+    let n = if valid { vec![3, 3] } else { vec![3, 2] };
+    vec![
+        p,
+        Arg::integer("nvertices", &n),
+        Arg::integer("P.indices", &[0, 1, 2, 2, 1, 3]),
+    ]
+}
+
+#[derive(Clone, Debug)]
+enum Op {
+    Create(usize),
+    CreateWrong(usize),
+    Delete(usize, bool),
+    Rename(usize, usize),
+    Matrix(usize, f64, f64),
+    MatrixAtTime(usize, f64, f64),
+    Attr(usize, Arg),
+    DeleteAttr(usize, &'static str),
+    Mesh(usize, bool),
+    Instances(Vec<i32>, Vec<i32>),
+    Connect(
+        usize,
+        &'static str,
+        usize,
+        &'static str,
+        i32,
+        Option<i32>,
+        Option<i32>,
+    ),
+    Disconnect(Option<usize>, &'static str, Option<usize>, &'static str),
+    Sync,
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    let to_attr = prop_oneof![
+        4 => Just("objects"),
+        2 => Just("geometryattributes"),
+        1 => Just("members"),
+        1 => Just("surfaceshader"),
+        1 => Just("visibility"),
+        1 => Just("sourcemodels"),
+        1 => Just("Kd"),
+        1 => Just("screens"),
+    ];
+    prop_oneof![
+        3 => handle().prop_map(Op::Create),
+        1 => handle().prop_map(Op::CreateWrong),
+        1 => (handle(), any::<bool>()).prop_map(|(a, r)| Op::Delete(a, r)),
+        1 => (handle(), handle()).prop_map(|(a, b)| Op::Rename(a, b)),
+        2 => (handle(), prop_oneof![Just(0.0), Just(1.0), Just(-3.5), Just(1e6)], prop_oneof![Just(1.0), Just(2.0), Just(1e-4)])
+            .prop_map(|(a, t, s)| Op::Matrix(a, t, s)),
+        1 => (handle(), prop_oneof![Just(0.0), Just(0.5), Just(1.0)], prop_oneof![Just(0.0), Just(2.0)])
+            .prop_map(|(a, t, x)| Op::MatrixAtTime(a, t, x)),
+        3 => (handle(), attr_arg()).prop_map(|(a, arg)| Op::Attr(a, arg)),
+        1 => (handle(), prop_oneof![Just("visibility"), Just("transformationmatrix"), Just("nvertices"), Just("Cs.priority")])
+            .prop_map(|(a, n)| Op::DeleteAttr(a, n)),
+        2 => (handle(), any::<bool>()).prop_map(|(a, v)| Op::Mesh(a, v)),
+        1 => (proptest::collection::vec(-1..2i32, 0..4), proptest::collection::vec(0..4i32, 0..2))
+            .prop_map(|(mi, dis)| Op::Instances(mi, dis)),
+        8 => (pick(&["t0", "t1", "t2", "m0", "m1", "i0", "c0"]), pick(&[".root", "t0", "t1", "t2"]))
+            .prop_map(|(a, b)| Op::Connect(a, "", b, "objects", 0, None, None)),
+        3 => (pick(&["a0", "a1", "a2"]), pick(&["t0", "t1", "t2", "m0", "m1", "s0", "i0", ".root"]), 0..3i32)
+            .prop_map(|(a, b, p)| Op::Connect(a, "", b, "geometryattributes", p, None, None)),
+        1 => (pick(&["t0", "t1", "m0", "m1"]), Just(8usize)).prop_map(|(a, b)| Op::Connect(a, "", b, "members", 0, None, None)),
+        1 => (pick(&["sh0", "sh1"]), pick(&["a0", "a1", "a2"]), 0..3i32)
+            .prop_map(|(a, b, p)| Op::Connect(a, "", b, "surfaceshader", p, None, None)),
+        1 => (pick(&["a0", "a1", "a2"]), pick(&["a0", "a1", "a2"]), 0..3i32, 0..2i32)
+            .prop_map(|(a, b, p, v)| Op::Connect(a, "", b, "visibility", p, Some(v), None)),
+        1 => (pick(&["sh0", "sh1"]), pick(&["sh0", "sh1"])).prop_map(|(a, b)| Op::Connect(a, "out", b, "Kd", 0, None, None)),
+        1 => (pick(&["m0", "m1", "t1"]), 0..2i32).prop_map(|(a, i)| Op::Connect(a, "", 9, "sourcemodels", 0, None, Some(i))),
+        1 => (handle(), prop_oneof![4 => Just(""), 1 => Just("out")], handle(), to_attr, 0..3i32,
+              proptest::option::of(0..2i32), proptest::option::of(0..2i32))
+            .prop_map(|(a, fa, b, ta, p, v, i)| Op::Connect(a, fa, b, ta, p, v, i)),
+        2 => (proptest::option::weighted(0.8, handle()), prop_oneof![Just(""), Just(".all")],
+              proptest::option::weighted(0.8, handle()), prop_oneof![Just("objects"), Just(".all"), Just("geometryattributes")])
+            .prop_map(|(a, fa, b, ta)| Op::Disconnect(a, fa, b, ta)),
+        2 => Just(Op::Sync),
+    ]
+}
+
+fn command(op: &Op) -> Option<Command> {
+    Some(match op.clone() {
+        Op::Create(i) => Command::Create {
+            handle: h(i),
+            node_type: NODES[i].1.into(),
+            args: vec![],
+        },
+        Op::CreateWrong(i) => Command::Create {
+            handle: h(i),
+            node_type: "plane".into(),
+            args: vec![],
+        },
+        Op::Delete(i, r) => Command::Delete {
+            handle: h(i),
+            args: vec![Arg::integer("recursive", &[i32::from(r)])],
+        },
+        Op::Rename(a, b) => Command::Rename {
+            from: h(a),
+            to: h(b),
+            args: vec![],
+        },
+        Op::Matrix(i, t, s) => Command::SetAttribute {
+            handle: h(i),
+            args: vec![matrix(t, s)],
+        },
+        Op::MatrixAtTime(i, time, x) => Command::SetAttributeAtTime {
+            handle: h(i),
+            time,
+            args: vec![matrix(x, 1.0)],
+        },
+        Op::Attr(i, a) => Command::SetAttribute {
+            handle: h(i),
+            args: vec![a],
+        },
+        Op::DeleteAttr(i, n) => Command::DeleteAttribute {
+            handle: h(i),
+            name: n.into(),
+        },
+        Op::Mesh(i, v) => Command::SetAttribute {
+            handle: h(i),
+            args: mesh_args(v),
+        },
+        Op::Instances(mi, dis) => {
+            let n = mi.len().max(1);
+            let ms: Vec<[f64; 16]> = (0..n)
+                .map(|k| {
+                    [
+                        1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., k as f64, 0., 0., 1.,
+                    ]
+                })
+                .collect();
+            let mut args = vec![Arg::double_matrix("transformationmatrices", &ms)];
+            if !mi.is_empty() {
+                args.push(Arg::integer("modelindices", &mi));
+            }
+            args.push(Arg::integer("disabledinstances", &dis));
+            Command::SetAttribute {
+                handle: "i0".into(),
+                args,
+            }
+        }
+        Op::Connect(a, fa, b, ta, p, v, i) => {
+            let mut args = vec![Arg::integer("priority", &[p])];
+            if let (Some(v), "visibility") = (v, ta) {
+                args.push(Arg::new(
+                    "value",
+                    nodal_nsi::Type::Integer,
+                    Values::I32(vec![v].into()),
+                ));
+            }
+            if let Some(i) = i {
+                args.push(Arg::integer("index", &[i]));
+            }
+            Command::Connect {
+                from: h(a),
+                from_attr: fa.into(),
+                to: h(b),
+                to_attr: ta.into(),
+                args,
+            }
+        }
+        Op::Disconnect(a, fa, b, ta) => Command::Disconnect {
+            from: a.map_or(".all".into(), h),
+            from_attr: fa.into(),
+            to: b.map_or(".all".into(), h),
+            to_attr: ta.into(),
+        },
+        Op::Sync => return None,
+    })
+}
+
+fn scratch(e: &mut Engine) -> Engine {
+    let mut fresh = Engine::new(Arc::new(Quiet));
+    for c in e.dump() {
+        nodal_nsi::CommandSink::command(&mut fresh, c, None);
+    }
+    fresh.synchronize();
+    fresh
+}
+
+fn check(e: &mut Engine) -> Result<(), TestCaseError> {
+    e.check_integrity().map_err(TestCaseError::fail)?;
+    let mut fresh = scratch(e);
+    fresh.check_integrity().map_err(TestCaseError::fail)?;
+    prop_assert_eq!(e.instances(), fresh.instances());
+    let cams: Vec<_> = e
+        .cameras()
+        .into_iter()
+        .map(|c| (c.path, c.world.nsi_array().map(f64::to_bits)))
+        .collect();
+    let fcams: Vec<_> = fresh
+        .cameras()
+        .into_iter()
+        .map(|c| (c.path, c.world.nsi_array().map(f64::to_bits)))
+        .collect();
+    prop_assert_eq!(cams, fcams);
+    prop_assert_eq!(e.path_count(), fresh.path_count());
+    let again = e.synchronize();
+    prop_assert!(
+        again.is_empty(),
+        "a synchronize without edits changed {:?}",
+        again
+    );
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    #[test]
+    fn incremental_equals_scratch(ops in proptest::collection::vec(op(), 1..60)) {
+        let mut e = Engine::new(Arc::new(Quiet));
+        // Most nodes exist from the start so that edits have something to act on.
+        for i in 0..NODES.len() {
+            nodal_nsi::CommandSink::command(&mut e, command(&Op::Create(i)).unwrap(), None);
+        }
+        for m in [3, 4] {
+            nodal_nsi::CommandSink::command(&mut e, command(&Op::Mesh(m, true)).unwrap(), None);
+        }
+        nodal_nsi::CommandSink::command(&mut e, Command::Connect { from: "t0".into(), from_attr: "".into(), to: ".root".into(), to_attr: "objects".into(), args: vec![] }, None);
+        e.synchronize();
+        for op in &ops {
+            match command(op) {
+                Some(c) => nodal_nsi::CommandSink::command(&mut e, c, None),
+                None => {
+                    e.synchronize();
+                    check(&mut e)?;
+                }
+            }
+        }
+        e.synchronize();
+        check(&mut e)?;
+    }
+}
