@@ -832,6 +832,19 @@ fn gzip_is_detected_by_its_magic_bytes() {
 }
 
 #[test]
+fn file_names_do_not_decide_the_encoding() {
+    let text = b"Create \"a\" \"mesh\"\n";
+    for (bytes, name) in [(gzip(text), "scene.nsi"), (text.to_vec(), "scene.nsi.gz")] {
+        let report = Collect::default();
+        let mut sink: Vec<Command> = Vec::new();
+        let summary = nodal_nsi::ascii::read_stream(&bytes[..], name, &mut sink, &report);
+        assert!(report.take().is_empty(), "{name}");
+        assert_eq!(summary.commands, 1);
+        assert_eq!(sink, [create("a", "mesh")]);
+    }
+}
+
+#[test]
 fn concatenated_gzip_members() {
     let a = b"Create \"a\" \"mesh\"\nSetAttribute \"a\" \"s\" \"string\" 1 \"spl";
     let b = b"it\"\nEnd\n";
@@ -858,7 +871,11 @@ fn truncated_gzip_reports_an_io_error_and_keeps_what_came_before() {
         text.extend_from_slice(format!("Create \"n{i}\" \"transform\"\n").as_bytes());
     }
     let gz = gzip(&text);
-    let out = read(&gz[..gz.len() / 2]);
+    let cut = &gz[..gz.len() / 2];
+    let out = read(cut);
+    for seed in 0..3 {
+        assert_same(&out, &read_trickle(cut, seed));
+    }
     let codes = out.codes();
     assert_eq!(
         codes.last().map(|c| (c.0, c.1)),
