@@ -128,17 +128,17 @@ fn warning(report: &dyn Report, code: Code, message: String) {
 /// callers such as the `nsi` crate rely on). Invalid ones are reported and dropped.
 fn checked(report: &dyn Report, call: &str, args: &[Arg]) -> Vec<Arg> {
     let mut seen: HashSet<&NsiStr> = HashSet::with_capacity(args.len());
+    let mut last = vec![false; args.len()];
+    for (i, a) in args.iter().enumerate().rev() {
+        last[i] = seen.insert(a.name());
+    }
     let mut out = Vec::with_capacity(args.len());
-    for a in args.iter().rev() {
-        if !seen.insert(a.name()) {
-            continue;
-        }
+    for (a, _) in args.iter().zip(last).filter(|(_, last)| *last) {
         match a.validate() {
             Ok(()) => out.push(a.clone()),
             Err(e) => error(report, Code::INVALID_ARGUMENT, format!("{call}: {e}")),
         }
     }
-    out.reverse();
     out
 }
 
