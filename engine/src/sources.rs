@@ -81,7 +81,7 @@ pub fn candidates_of(world: &World, attributes_node: Entity, index: u32, out: &m
         out.push(Candidate {
             name: link.conn.to_attr.clone(),
             value,
-            from: link.from,
+            from: attributes_node,
             priority: link.conn.priority,
             connection: true,
             position: (index, link.conn.seq),

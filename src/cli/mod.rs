@@ -9,6 +9,7 @@ use std::process::ExitCode;
 
 pub mod cat;
 pub mod check;
+pub mod inspect;
 pub mod io;
 pub mod render;
 pub mod scene;
@@ -43,6 +44,7 @@ pub struct Cli {
 pub enum Command {
     Cat(cat::Args),
     Check(check::Args),
+    Inspect(inspect::Args),
     Render(render::Args),
 }
 
@@ -51,6 +53,7 @@ pub fn run(cli: Cli) -> ExitCode {
     ExitCode::from(match cli.command {
         Command::Cat(a) => cat::run(&a),
         Command::Check(a) => check::run(&a),
+        Command::Inspect(a) => inspect::run(&a),
         Command::Render(a) => render::run(&a),
     })
 }

@@ -32,6 +32,11 @@ impl Applied {
 /// synchronizes it so that the engine's own diagnostics are reported too. A file that
 /// cannot be opened is reported and skipped; the others still apply.
 pub fn apply(files: &[PathBuf]) -> Applied {
+    load(files).0
+}
+
+/// Like [`apply`], and hands over the synchronized scene.
+pub fn load(files: &[PathBuf]) -> (Applied, Engine) {
     let report = Arc::new(StderrReport::default());
     let mut engine = Engine::new(report.clone());
     let mut commands = 0;
@@ -44,10 +49,11 @@ pub fn apply(files: &[PathBuf]) -> Applied {
         }
     }
     engine.synchronize();
-    Applied {
+    let applied = Applied {
         files: files.len(),
         commands,
         errors: report.errors(),
         warnings: report.warnings(),
-    }
+    };
+    (applied, engine)
 }
