@@ -38,6 +38,8 @@ pub struct Context<'a> {
 }
 
 struct Inner {
+    /// `render` or `apistream`, kept apart from the backend so that `Debug` need not lock.
+    kind: &'static str,
     handler: Arc<Handler>,
     backend: Mutex<Backend>,
     /// Rendering is not there yet; saying so at every `start` would bury other messages.
@@ -75,11 +77,9 @@ impl Hash for Context<'_> {
 
 impl fmt::Debug for Context<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let kind = match &*self.inner.lock() {
-            Backend::Render(_) => "render",
-            Backend::Stream(_) => "apistream",
-        };
-        f.debug_struct("Context").field("type", &kind).finish()
+        f.debug_struct("Context")
+            .field("type", &self.inner.kind)
+            .finish()
     }
 }
 
@@ -222,6 +222,7 @@ impl<'a> Context<'a> {
         };
         Some(Context {
             inner: Arc::new(Inner {
+                kind: if apistream { "apistream" } else { "render" },
                 handler,
                 backend: Mutex::new(backend),
                 said_no_render: AtomicBool::new(false),

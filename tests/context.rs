@@ -570,3 +570,21 @@ fn render_control_in_a_stream_keeps_the_action_and_drops_the_callback() {
         }],
     );
 }
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_stream_write_error_is_reported_once_and_calls_go_on() {
+    let ears = Ears::default();
+    let ctx = stream_context(Path::new("/dev/full"), &ears, &[]);
+    assert_eq!(format!("{ctx:?}"), "Context { type: \"apistream\" }");
+    for i in 0..3 {
+        ctx.create(&format!("n{i}"), nodal::SET, None);
+        ctx.render_control(Action::Synchronize, None);
+    }
+    drop(ctx);
+    let heard = ears.take();
+    assert_eq!(heard.len(), 1, "{heard:?}");
+    assert_eq!(heard[0].level, log::Level::Error);
+    assert_eq!(heard[0].code, nodal::nsi::Code::IO.0);
+    assert!(heard[0].message.contains("/dev/full"), "{heard:?}");
+}
