@@ -23,6 +23,7 @@ mod lifecycle;
 pub mod node;
 pub mod paths;
 pub mod resolve;
+pub mod snapshot;
 mod sources;
 mod update;
 mod view;
@@ -30,6 +31,7 @@ pub mod xform;
 
 pub use change::ChangeReport;
 pub use node::NodeType;
+pub use snapshot::RenderSnapshot;
 pub use view::{AttrView, CameraView, InstanceView, OutputsView, ValueView};
 
 /// The shared reporter every diagnostic of a context goes to.
@@ -41,8 +43,21 @@ struct Caches {
     xform: HashMap<Entity, Arc<xform::Motion>>,
     candidates: HashMap<Entity, Arc<Vec<resolve::Candidate>>>,
     instances: HashMap<Entity, Arc<Vec<instances::Element>>>,
-    /// The last decode of each reachable geometry (`Err`: reported, skipped).
-    geometry: HashMap<Entity, Result<geometry::GeometryDecl, String>>,
+    geometry: HashMap<Entity, GeometryState>,
+}
+
+/// The last decode of a reachable geometry, with revisions that tell a renderer what to
+/// rebuild: any change bumps `revision`; `points_revision` moves when the points moved
+/// (refit), `topology_revision` when the topology changed (new BLAS). Revisions come from
+/// one counter per engine, so they never repeat.
+#[derive(Clone, Debug)]
+pub struct GeometryState {
+    /// `Err`: reported once, the geometry is skipped until fixed.
+    pub decl: Result<Arc<geometry::GeometryDecl>, String>,
+    pub attributes: Arc<attributes::Attributes>,
+    pub revision: u64,
+    pub points_revision: u64,
+    pub topology_revision: u64,
 }
 
 /// The scene of one render context.
@@ -53,6 +68,10 @@ pub struct Engine {
     root: Entity,
     global: Entity,
     next_seq: u64,
+    next_revision: u64,
+    /// Bumped by every synchronize that changed something.
+    generation: u64,
+    published: Option<Arc<snapshot::RenderSnapshot>>,
     paths: paths::Paths,
     caches: Caches,
 }
@@ -86,6 +105,9 @@ impl Engine {
             root,
             global,
             next_seq: 0,
+            next_revision: 0,
+            generation: 1,
+            published: None,
             paths: paths::Paths::new(root),
             caches: Caches::default(),
         }
@@ -106,6 +128,9 @@ impl Engine {
             self.apply(cmd, origin.as_ref(), &mut dirty);
         }
         self.update(dirty, &mut report);
+        if !report.is_empty() {
+            self.generation += 1;
+        }
         self.world.clear_trackers();
         report
     }

@@ -19,7 +19,7 @@ use crate::paths::{PathId, PathNode};
 use crate::resolve::{Candidate, ResolvedSet, merge};
 use crate::sources::local_candidates;
 use crate::xform::Motion;
-use crate::{Caches, Engine};
+use crate::{Caches, Engine, GeometryState};
 use bevy_ecs::entity::Entity;
 use glam::DMat4;
 use nodal_nsi::{Code, Level};
@@ -349,20 +349,32 @@ impl Engine {
         self.paths.nodes[p].children = children;
     }
 
+    /// Decodes a reachable geometry after its attributes changed (or it became reachable),
+    /// and classifies the change: a new BLAS when the topology changed, a refit when only
+    /// the points moved. An invalid geometry is reported once per distinct problem.
     fn decode_geometry(&mut self, e: Entity, report: &mut ChangeReport) {
         let Some(node) = self.world.get::<Node>(e) else {
             return;
         };
         let (handle, ty) = (node.handle.clone(), node.ty.clone());
-        let empty = crate::attributes::Attributes::default();
-        let attrs = self
-            .world
-            .get::<crate::attributes::Attributes>(e)
-            .unwrap_or(&empty);
-        let new = geometry::decode(&ty, attrs);
-        let old = self.caches.geometry.get(&e);
-        match (&new, old) {
-            (Err(msg), Some(Err(old_msg))) if msg == old_msg => {}
+        let attributes = Arc::new(
+            self.world
+                .get::<crate::attributes::Attributes>(e)
+                .cloned()
+                .unwrap_or_default(),
+        );
+        let new = geometry::decode(&ty, &attributes).map(Arc::new);
+        self.next_revision += 1;
+        let revision = self.next_revision;
+        let old = self.caches.geometry.remove(&e);
+        let (mut points_revision, mut topology_revision) = (revision, revision);
+        match (&new, &old) {
+            (
+                Err(msg),
+                Some(GeometryState {
+                    decl: Err(old_msg), ..
+                }),
+            ) if msg == old_msg => {}
             (Err(msg), _) => self.diag(
                 Level::Error,
                 Code::INVALID_GEOMETRY,
@@ -372,18 +384,37 @@ impl Engine {
                     ty.name()
                 ),
             ),
-            (Ok(decl), Some(Ok(old_decl))) => {
-                if decl != old_decl {
-                    if decl.same_topology(old_decl) {
-                        report.blas_refit.push(handle);
+            (
+                Ok(decl),
+                Some(
+                    old @ GeometryState {
+                        decl: Ok(old_decl), ..
+                    },
+                ),
+            ) => {
+                if decl.same_topology(old_decl) {
+                    topology_revision = old.topology_revision;
+                    if decl == old_decl {
+                        points_revision = old.points_revision;
                     } else {
-                        report.blas_build.push(handle);
+                        report.blas_refit.push(handle);
                     }
+                } else {
+                    report.blas_build.push(handle);
                 }
             }
             (Ok(_), _) => report.blas_build.push(handle),
         }
-        self.caches.geometry.insert(e, new);
+        self.caches.geometry.insert(
+            e,
+            GeometryState {
+                decl: new,
+                attributes,
+                revision,
+                points_revision,
+                topology_revision,
+            },
+        );
     }
 
     /// The shaders at the end of every network that contains a changed shader: those

@@ -155,7 +155,7 @@ impl Engine {
             .into_iter()
             .filter(|&p| {
                 let e = self.paths.nodes[p].entity;
-                matches!(self.caches.geometry.get(&e), Some(Ok(_)))
+                self.caches.geometry.get(&e).is_some_and(|g| g.decl.is_ok())
             })
             .map(|p| {
                 let n = &self.paths.nodes[p];

@@ -106,3 +106,50 @@ Connect "t0" "" "m0" "geometryattributes"
         e.instances()[0].attributes
     );
 }
+
+#[test]
+fn snapshot_is_shared_until_something_changes() {
+    let (mut e, _c) = engine(
+        r#"
+Create "m" "mesh" SetAttribute "m" "P" "point" 3 [0 0 0 1 0 0 0 1 0] "nvertices" "int" 1 3
+Create "t1" "transform" Create "t2" "transform"
+Connect "m" "" "t1" "objects" Connect "m" "" "t2" "objects"
+Connect "t1" "" ".root" "objects" Connect "t2" "" ".root" "objects"
+Create "cam" "perspectivecamera" Connect "cam" "" "t1" "objects"
+Create "s" "screen" Connect "s" "" "cam" "screens"
+Create "l" "outputlayer" Connect "l" "" "s" "outputlayers"
+Create "d" "outputdriver" Connect "d" "" "l" "outputdrivers"
+"#,
+    );
+    let a = e.snapshot();
+    assert_eq!(a.geometries.len(), 1);
+    assert_eq!(a.instances.len(), 2);
+    assert!(a.instances.iter().all(|i| i.geometry == 0));
+    assert_ne!(a.instances[0].id, a.instances[1].id);
+    assert_eq!(a.views.len(), 1);
+    assert_eq!(a.views[0].layers[0].drivers[0].handle, "d");
+    e.synchronize();
+    assert!(
+        Arc::ptr_eq(&a, &e.snapshot()),
+        "a no-op synchronize republishes nothing"
+    );
+    read_stream(
+        &br#"SetAttribute "m" "P" "point" 3 [0 0 1 1 0 0 0 1 0]"#[..],
+        "edit",
+        &mut e,
+        &*_c,
+    );
+    let r = e.synchronize();
+    assert_eq!(r.blas_refit, vec![nodal_nsi::NsiStr::from("m")]);
+    let b = e.snapshot();
+    assert!(b.generation > a.generation);
+    let (ga, gb) = (&a.geometries[0], &b.geometries[0]);
+    assert_eq!(ga.key, gb.key);
+    assert_eq!(ga.topology_revision, gb.topology_revision);
+    assert_ne!(ga.points_revision, gb.points_revision);
+    // The old snapshot is untouched by the edit.
+    match &*ga.decl {
+        nodal_engine::geometry::GeometryDecl::Mesh(m) => assert_eq!(m.p[0].1[2], 0.0),
+        other => panic!("{other:?}"),
+    }
+}

@@ -1,0 +1,200 @@
+//! The immutable view of the resolved scene that a renderer reads: published on demand
+//! after a synchronize, shared by `Arc`, never touched by later edits.
+
+use crate::attributes::Attributes;
+use crate::connection::incoming;
+use crate::geometry::GeometryDecl;
+use crate::node::NodeType;
+use crate::resolve::ResolvedSet;
+use crate::xform::Motion;
+use crate::{Engine, GeometryState};
+use bevy_ecs::entity::Entity;
+use nodal_nsi::NsiStr;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// One valid, reachable geometry, shared by all its instances.
+#[derive(Clone, Debug)]
+pub struct GeometryRecord {
+    pub handle: NsiStr,
+    pub ty: NodeType,
+    /// Stable while the node lives: a renderer keys its BLAS cache by it.
+    pub key: u64,
+    pub decl: Arc<GeometryDecl>,
+    /// The node's own attributes (primvars such as `N`, `st`).
+    pub attributes: Arc<Attributes>,
+    pub revision: u64,
+    pub points_revision: u64,
+    pub topology_revision: u64,
+}
+
+/// One render instance: a path from `.root` to a geometry.
+#[derive(Clone, Debug)]
+pub struct InstanceRecord {
+    /// Handles from `.root` to the geometry.
+    pub path: Arc<[NsiStr]>,
+    /// A hash of the path: the same instance gets the same id in every snapshot and in a
+    /// from-scratch rebuild of the same scene.
+    pub id: u32,
+    /// Index into [`RenderSnapshot::geometries`].
+    pub geometry: usize,
+    pub world: Arc<Motion>,
+    pub attributes: Arc<ResolvedSet>,
+}
+
+#[derive(Clone, Debug)]
+pub struct NodeRecord {
+    pub handle: NsiStr,
+    pub attributes: Arc<Attributes>,
+}
+
+#[derive(Clone, Debug)]
+pub struct LayerRecord {
+    pub layer: NodeRecord,
+    pub drivers: Vec<NodeRecord>,
+}
+
+/// One camera path seen through one of its screens.
+#[derive(Clone, Debug)]
+pub struct ViewRecord {
+    pub camera: NodeRecord,
+    pub camera_type: NodeType,
+    pub camera_path: Arc<[NsiStr]>,
+    pub world: Arc<Motion>,
+    pub screen: NodeRecord,
+    pub layers: Vec<LayerRecord>,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct RenderSnapshot {
+    /// Increases with every published change.
+    pub generation: u64,
+    pub geometries: Vec<GeometryRecord>,
+    /// Sorted by id, then path.
+    pub instances: Vec<InstanceRecord>,
+    pub views: Vec<ViewRecord>,
+    pub global: Arc<Attributes>,
+}
+
+/// FNV-1a over the handles, separated by a byte no handle ends with.
+fn path_id(path: &[NsiStr]) -> u32 {
+    let mut h: u32 = 0x811c_9dc5;
+    for s in path {
+        for &b in s.as_bytes().iter().chain(std::iter::once(&0xff)) {
+            h = (h ^ u32::from(b)).wrapping_mul(0x0100_0193);
+        }
+    }
+    h
+}
+
+impl Engine {
+    fn record(&self, e: Entity) -> NodeRecord {
+        NodeRecord {
+            handle: self.handle_of(e),
+            attributes: Arc::new(self.world.get::<Attributes>(e).cloned().unwrap_or_default()),
+        }
+    }
+
+    /// The resolved scene as of the last synchronize. Built again only when a
+    /// synchronize changed something since the last call.
+    pub fn snapshot(&mut self) -> Arc<RenderSnapshot> {
+        if let Some(s) = &self.published {
+            if s.generation == self.generation {
+                return s.clone();
+            }
+        }
+        let mut geometries = Vec::new();
+        let mut index: HashMap<Entity, usize> = HashMap::new();
+        let mut instances = Vec::new();
+        let mut views = Vec::new();
+        for (id, node) in &self.paths.nodes {
+            let ty = self.type_of(node.entity).cloned();
+            let Some(ty) = ty else { continue };
+            if ty.is_geometry() {
+                let Some(GeometryState {
+                    decl: Ok(decl),
+                    attributes,
+                    revision,
+                    points_revision,
+                    topology_revision,
+                }) = self.caches.geometry.get(&node.entity)
+                else {
+                    continue;
+                };
+                let g = *index.entry(node.entity).or_insert_with(|| {
+                    geometries.push(GeometryRecord {
+                        handle: self.handle_of(node.entity),
+                        ty: ty.clone(),
+                        key: node.entity.to_bits(),
+                        decl: decl.clone(),
+                        attributes: attributes.clone(),
+                        revision: *revision,
+                        points_revision: *points_revision,
+                        topology_revision: *topology_revision,
+                    });
+                    geometries.len() - 1
+                });
+                let path: Arc<[NsiStr]> = self
+                    .paths
+                    .chain(id)
+                    .iter()
+                    .map(|(e, _)| self.handle_of(*e))
+                    .collect();
+                instances.push(InstanceRecord {
+                    id: path_id(&path),
+                    path,
+                    geometry: g,
+                    world: node.world.clone(),
+                    attributes: node.attrs.clone(),
+                });
+            } else if ty.is_camera() {
+                let path: Arc<[NsiStr]> = self
+                    .paths
+                    .chain(id)
+                    .iter()
+                    .map(|(e, _)| self.handle_of(*e))
+                    .collect();
+                for s in incoming(&self.world, node.entity, Some(b"screens")) {
+                    let layers = incoming(&self.world, s.from, Some(b"outputlayers"))
+                        .into_iter()
+                        .map(|l| LayerRecord {
+                            layer: self.record(l.from),
+                            drivers: incoming(&self.world, l.from, Some(b"outputdrivers"))
+                                .into_iter()
+                                .map(|d| self.record(d.from))
+                                .collect(),
+                        })
+                        .collect();
+                    views.push(ViewRecord {
+                        camera: self.record(node.entity),
+                        camera_type: ty.clone(),
+                        camera_path: path.clone(),
+                        world: node.world.clone(),
+                        screen: self.record(s.from),
+                        layers,
+                    });
+                }
+            }
+        }
+        instances.sort_by(|a, b| a.id.cmp(&b.id).then_with(|| a.path.cmp(&b.path)));
+        views.sort_by(|a, b| {
+            a.camera_path
+                .cmp(&b.camera_path)
+                .then_with(|| a.screen.handle.cmp(&b.screen.handle))
+        });
+        let snapshot = Arc::new(RenderSnapshot {
+            generation: self.generation,
+            geometries,
+            instances,
+            views,
+            global: Arc::new(
+                self.world
+                    .get::<Attributes>(self.global)
+                    .cloned()
+                    .unwrap_or_default(),
+            ),
+        });
+        self.published = Some(snapshot.clone());
+        snapshot
+    }
+}
