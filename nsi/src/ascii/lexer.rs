@@ -190,6 +190,27 @@ impl<'r> Lexer<'r> {
         r
     }
 
+    /// The fast path for numbers: `prefix` parses the longest number at `pos` and returns
+    /// it with the bytes it used, which saves scanning the token once for its end and again
+    /// to parse it. The token is consumed only if it is exactly that number, followed by a
+    /// delimiter in the buffer; otherwise (junk after the digits, a token cut by the end
+    /// of the buffer) nothing is consumed and the caller falls back on [`Lexer::bare`].
+    #[inline]
+    pub fn bare_prefix<T>(
+        &mut self,
+        prefix: impl FnOnce(&[u8]) -> Option<(T, usize)>,
+    ) -> Option<T> {
+        let rest = &self.buf[self.pos..self.end];
+        let (v, n) = prefix(rest)?;
+        match rest.get(n) {
+            Some(&b) if n > 0 && DELIMITER[b as usize] => {
+                self.pos += n;
+                Some(v)
+            }
+            _ => None,
+        }
+    }
+
     /// Reads the quoted string at `pos` (which is `"`) and returns its raw body, escapes not
     /// yet decoded.
     pub fn string_raw(&mut self) -> Result<Vec<u8>, StringError> {

@@ -16,6 +16,7 @@
 
 mod escape;
 mod lexer;
+mod number;
 mod reader;
 mod typespec;
 mod writer;

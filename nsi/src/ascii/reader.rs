@@ -66,12 +66,19 @@ struct Dropped;
 trait Number: Sized + Copy {
     const KIND: &'static str;
     fn parse(s: &[u8]) -> Option<Self>;
+    /// The number at the start of `s` and the bytes it takes. `parse(t)` succeeds exactly
+    /// when `parse_prefix(t)` uses all of `t`, and then gives the same value.
+    fn parse_prefix(s: &[u8]) -> Option<(Self, usize)>;
 }
 
 impl Number for f32 {
     const KIND: &'static str = "a number";
     fn parse(s: &[u8]) -> Option<f32> {
         fast_float2::parse(s).ok()
+    }
+    #[inline]
+    fn parse_prefix(s: &[u8]) -> Option<(f32, usize)> {
+        super::number::f32_prefix(s)
     }
 }
 
@@ -80,37 +87,53 @@ impl Number for f64 {
     fn parse(s: &[u8]) -> Option<f64> {
         fast_float2::parse(s).ok()
     }
+    #[inline]
+    fn parse_prefix(s: &[u8]) -> Option<(f64, usize)> {
+        super::number::f64_prefix(s)
+    }
 }
 
 fn parse_int(s: &[u8]) -> Option<i64> {
-    let (neg, digits) = match s {
-        [b'-', rest @ ..] => (true, rest),
-        [b'+', rest @ ..] => (false, rest),
-        _ => (false, s),
+    parse_int_prefix(s)
+        .filter(|&(_, n)| n == s.len())
+        .map(|(v, _)| v)
+}
+
+/// An optional sign and decimal digits at the start of `s`: the value and the bytes used.
+#[inline]
+fn parse_int_prefix(s: &[u8]) -> Option<(i64, usize)> {
+    let (neg, start) = match s.first() {
+        Some(b'-') => (true, 1),
+        Some(b'+') => (false, 1),
+        _ => (false, 0),
     };
-    if digits.is_empty() {
-        return None;
-    }
     // The magnitude is accumulated unsigned so that i64::MIN, whose magnitude is no i64,
     // parses; the checked arithmetic bounds the width, so leading zeros do not count.
     let mut v: u64 = 0;
-    for &d in digits {
-        if !d.is_ascii_digit() {
-            return None;
-        }
+    let mut end = start;
+    while let Some(&d) = s.get(end).filter(|d| d.is_ascii_digit()) {
         v = v.checked_mul(10)?.checked_add(u64::from(d - b'0'))?;
+        end += 1;
     }
-    if neg {
+    if end == start {
+        return None;
+    }
+    let v = if neg {
         0i64.checked_sub_unsigned(v)
     } else {
         i64::try_from(v).ok()
-    }
+    }?;
+    Some((v, end))
 }
 
 impl Number for i32 {
     const KIND: &'static str = "an integer";
     fn parse(s: &[u8]) -> Option<i32> {
         parse_int(s).and_then(|v| i32::try_from(v).ok())
+    }
+    #[inline]
+    fn parse_prefix(s: &[u8]) -> Option<(i32, usize)> {
+        parse_int_prefix(s).and_then(|(v, n)| Some((i32::try_from(v).ok()?, n)))
     }
 }
 
@@ -119,6 +142,17 @@ impl Number for i64 {
     fn parse(s: &[u8]) -> Option<i64> {
         parse_int(s)
     }
+    #[inline]
+    fn parse_prefix(s: &[u8]) -> Option<(i64, usize)> {
+        parse_int_prefix(s)
+    }
+}
+
+/// Whether a token starting with `b` may be a number. Keywords start with a letter, so a
+/// token that passes cannot be the next command: the keyword lookup can be skipped.
+#[inline]
+fn starts_number(b: u8) -> bool {
+    b.is_ascii_digit() || matches!(b, b'-' | b'+' | b'.')
 }
 
 /// Reads commands from an ASCII (or gzip-compressed ASCII) stream, one at a time.
@@ -578,9 +612,16 @@ impl<'r> Reader<'r> {
                             break;
                         }
                         Some(b'[' | b'"') | None => return self.unclosed(shown),
-                        Some(_) => {
-                            if self.next_is_keyword() {
+                        Some(b) => {
+                            if !starts_number(b) && self.next_is_keyword() {
                                 return self.unclosed(shown);
+                            }
+                            if let Some(v) = self.lex.bare_prefix(T::parse_prefix) {
+                                found += 1;
+                                if out.len() < expected {
+                                    out.push(v);
+                                }
+                                continue;
                             }
                             let p = self.lex.pos();
                             let v = self.lex.bare(|s| {
