@@ -44,10 +44,18 @@ fn priority_of(attrs: &Attributes, name: &[u8]) -> i32 {
 pub fn candidates_of(world: &World, attributes_node: Entity, index: u32, out: &mut Vec<Candidate>) {
     let empty = Attributes::default();
     let attrs = world.get::<Attributes>(attributes_node).unwrap_or(&empty);
+    let links = incoming(world, attributes_node, None);
+    // A connected value (not a `value` override, which is conditional) defines the
+    // attribute too: `surfaceshader.priority` next to a connected shader is not alone.
+    let connected = |base: &[u8]| {
+        links
+            .iter()
+            .any(|l| l.conn.value.is_none() && l.conn.to_attr.as_bytes() == base)
+    };
     for (name, attr) in &attrs.0 {
         let bytes = name.as_bytes();
         if let Some(base) = bytes.strip_suffix(b".priority") {
-            if !attrs.0.contains_key(base) && !base.is_empty() {
+            if !attrs.0.contains_key(base) && !connected(base) && !base.is_empty() {
                 out.push(Candidate {
                     name: NsiStr::new(base),
                     value: Value::Default,
@@ -70,7 +78,7 @@ pub fn candidates_of(world: &World, attributes_node: Entity, index: u32, out: &m
             receiver: None,
         });
     }
-    for link in incoming(world, attributes_node, None) {
+    for link in links {
         if link.conn.to_attr.is_empty() {
             continue;
         }
