@@ -6,7 +6,7 @@ use crate::attributes::{Attr, Attributes};
 use crate::connection::incoming;
 use crate::node::{Node, NodeType};
 use crate::paths::PathId;
-use crate::resolve::{RAY_TYPES, Value, Winner, effective};
+use crate::resolve::{RAY_TYPES, Resolved, ResolvedSet, Value, Winner, effective};
 use crate::xform::Motion;
 use bevy_ecs::entity::Entity;
 use nodal_nsi::NsiStr;
@@ -74,6 +74,30 @@ pub struct OutputsView {
     pub drivers: Vec<NsiStr>,
 }
 
+/// The overrides of `visibility.<ray>` (`name`, resolved as `r`): for every receiver of an
+/// override of either the specific or the general `visibility`, the effective winner for
+/// rays leaving it, when that is not the unconditional winner.
+fn ray_overrides(set: &ResolvedSet, name: &str, r: &Resolved) -> Vec<(Entity, Winner)> {
+    let general = set.get(b"visibility".as_slice());
+    let mut receivers: Vec<Entity> = r
+        .conditional
+        .iter()
+        .chain(general.iter().flat_map(|g| &g.conditional))
+        .map(|(e, _)| *e)
+        .collect();
+    receivers.sort();
+    receivers.dedup();
+    let base = effective(set, name, &[]);
+    receivers
+        .into_iter()
+        .filter_map(|recv| {
+            let w = effective(set, name, &[recv])?;
+            let unconditional = base.is_some_and(|b| std::ptr::eq(b, w));
+            (!unconditional).then(|| (recv, w.clone()))
+        })
+        .collect()
+}
+
 impl Engine {
     fn value_view(&self, v: &Value) -> ValueView {
         match v {
@@ -118,16 +142,18 @@ impl Engine {
             let is_ray = text
                 .strip_prefix("visibility.")
                 .is_some_and(|ray| RAY_TYPES.contains(&ray));
-            if is_ray {
-                // The effective per-ray value also weighs the general `visibility`.
-                if let Some(w) = effective(set, text, &[]) {
-                    out.push(self.winner_view(name, w, &r.conditional));
-                }
-            } else if let Some(w) = &r.winner {
-                out.push(self.winner_view(name, w, &r.conditional));
-            } else if let Some((_, w)) = r.conditional.first() {
+            let (winner, conditional) = if is_ray {
+                // The effective per-ray value also weighs the general `visibility`, and so
+                // do its overrides.
+                (effective(set, text, &[]), ray_overrides(set, text, r))
+            } else {
+                (r.winner.as_ref(), r.conditional.clone())
+            };
+            if let Some(w) = winner {
+                out.push(self.winner_view(name, w, &conditional));
+            } else if let Some((_, w)) = conditional.first() {
                 // Only conditional definitions: report them with no unconditional value.
-                let mut v = self.winner_view(name, w, &r.conditional);
+                let mut v = self.winner_view(name, w, &conditional);
                 v.value = ValueView::Default;
                 v.from = NsiStr::default();
                 out.push(v);
