@@ -635,3 +635,76 @@ fn a_priority_on_a_connected_attribute_does_not_hide_the_connection() {
         (ValueView::Default, "near".into())
     );
 }
+
+#[test]
+fn an_override_of_visibility_shows_on_the_ray_specific_entries_it_wins() {
+    // The ghost is also hidden from reflection rays specifically. The mirror's override
+    // of the general `visibility` has priority 2, so it still wins for rays leaving the
+    // mirror: the `visibility.reflection` entry must list it.
+    let mut s = ghost_scene();
+    s.sync("SetAttribute \"ghost_attributes\" \"visibility.reflection\" \"int\" 1 0");
+    s.expect_quiet();
+    let body = [".root", "ghost_xform", "body"];
+    let v = s.resolved(&body, "visibility.reflection");
+    assert_eq!(
+        (int(&v.value), v.from.to_string()),
+        (0, "ghost_attributes".into())
+    );
+    assert_eq!(
+        conditional_ints(&v),
+        [(
+            "mirror_attribute".to_string(),
+            1,
+            "ghost_attributes".to_string()
+        )]
+    );
+    // At priority 2 they tie on priority and the connection wins (connection over plain
+    // comes before specific over general); at 3 the specific attribute outranks it and
+    // the override no longer applies to reflection rays.
+    s.sync("SetAttribute \"ghost_attributes\" \"visibility.reflection.priority\" \"int\" 1 2");
+    let v = s.resolved(&body, "visibility.reflection");
+    assert_eq!(conditional_ints(&v).len(), 1, "{v:?}");
+    s.sync("SetAttribute \"ghost_attributes\" \"visibility.reflection.priority\" \"int\" 1 3");
+    let v = s.resolved(&body, "visibility.reflection");
+    assert_eq!(int(&v.value), 0);
+    assert!(v.conditional.is_empty(), "{v:?}");
+    assert_eq!(s.resolved(&body, "visibility").conditional.len(), 1);
+    // An override of `visibility.camera` on the hat loses, for mirror rays, to the
+    // ghost's priority-2 override of the general `visibility`.
+    s.sync(
+        "Connect \"mirror_attribute\" \"\" \"hat_attributes\" \"visibility.camera\" \"value\" \"int\" 1 0",
+    );
+    s.expect_quiet();
+    let v = s.resolved(&[".root", "ghost_xform", "hat"], "visibility.camera");
+    assert_eq!(
+        (int(&v.value), v.from.to_string()),
+        (1, "hat_attributes".into())
+    );
+    assert_eq!(
+        conditional_ints(&v),
+        [(
+            "mirror_attribute".to_string(),
+            1,
+            "ghost_attributes".to_string()
+        )]
+    );
+    // A ray-specific attribute defined only by an override is listed, with no
+    // unconditional value.
+    s.sync(
+        "Connect \"hat_attributes\" \"\" \"mirror_attribute\" \"visibility.camera\" \"value\" \"int\" 1 0",
+    );
+    s.expect_quiet();
+    let v = s.resolved(&[".root", "mirror"], "visibility.camera");
+    assert_eq!(
+        (v.value.clone(), v.from.to_string()),
+        (ValueView::Default, String::new())
+    );
+    assert_eq!(
+        conditional_ints(&v),
+        [(
+            "hat_attributes".to_string(),
+            0,
+            "mirror_attribute".to_string()
+        )]
+    );
+}
