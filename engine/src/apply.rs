@@ -158,7 +158,6 @@ impl Engine {
                 None => Ok(attrs.set(arg)),
                 Some(t) => attrs.set_at_time(t, arg),
             };
-            drop(attrs);
             match result {
                 Ok(true) => changed.push(name),
                 Ok(false) => {}

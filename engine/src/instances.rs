@@ -46,14 +46,14 @@ pub fn expand(world: &World, node: Entity) -> (Vec<Element>, Vec<String>) {
             .and_then(|a| a.first().as_i32().map(<[i32]>::to_vec))
     };
     let model_indices = ints("modelindices");
-    if let Some(mi) = &model_indices {
-        if mi.len() != matrices.len() {
-            problems.push(format!(
-                "\"modelindices\" has {} values for {} instances; missing ones use model 0",
-                mi.len(),
-                matrices.len()
-            ));
-        }
+    if let Some(mi) = &model_indices
+        && mi.len() != matrices.len()
+    {
+        problems.push(format!(
+            "\"modelindices\" has {} values for {} instances; missing ones use model 0",
+            mi.len(),
+            matrices.len()
+        ));
     }
     let disabled: std::collections::HashSet<i32> = ints("disabledinstances")
         .unwrap_or_default()

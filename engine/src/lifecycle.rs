@@ -167,7 +167,7 @@ impl Engine {
         let hierarchy = |a: &[u8]| a == b"objects" || a == b"sourcemodels";
         let kind_hierarchy = hierarchy(to_attr);
         let is_shader = |e: Entity| self.type_of(e) == Some(&NodeType::Shader);
-        if !kind_hierarchy && !(is_shader(from) && is_shader(to)) {
+        if !(kind_hierarchy || is_shader(from) && is_shader(to)) {
             return None;
         }
         // Breadth-first from `to` along outgoing edges of the same kind, looking for `from`.

@@ -98,10 +98,10 @@ impl Engine {
     /// The resolved scene as of the last synchronize. Built again only when a
     /// synchronize changed something since the last call.
     pub fn snapshot(&mut self) -> Arc<RenderSnapshot> {
-        if let Some(s) = &self.published {
-            if s.generation == self.generation {
-                return s.clone();
-            }
+        if let Some(s) = &self.published
+            && s.generation == self.generation
+        {
+            return s.clone();
         }
         let mut geometries = Vec::new();
         let mut index: HashMap<Entity, usize> = HashMap::new();

@@ -355,15 +355,14 @@ impl Engine {
             {
                 return Err(format!("path {id:?} missing from its node's path index"));
             }
-            if let Some(p) = n.parent {
-                if !self
+            if let Some(p) = n.parent
+                && !self
                     .paths
                     .nodes
                     .get(p)
                     .is_some_and(|pn| pn.children.contains(&id))
-                {
-                    return Err(format!("path {id:?} missing from its parent's children"));
-                }
+            {
+                return Err(format!("path {id:?} missing from its parent's children"));
             }
         }
         let indexed: usize = self.paths.by_entity.values().map(|s| s.len()).sum();
