@@ -72,6 +72,22 @@ fn instances_of_instances_three_levels_deep() {
     assert_eq!(all.len(), 8, "distinct paths");
     // Every transform path exists too: 2 + 4 + 8, plus 8 geometry paths and the root.
     assert_eq!(s.engine.path_count(), 1 + 2 + 4 + 8 + 8);
+
+    // Moving a middle transform recomputes its two copies: y1, x1, x2 and the two meshes
+    // below each.
+    let mut s = s;
+    let r = s.sync(&format!(
+        "SetAttribute \"y1\" {}",
+        translate(0.0, 11.0, 0.0)
+    ));
+    s.expect_quiet();
+    assert_eq!(r.paths_recomputed, 10);
+    assert_eq!(r.instances_moved, 4);
+    assert!(r.blas_build.is_empty() && r.blas_refit.is_empty());
+    assert_eq!(
+        translation(&s.instance(&[".root", "z2", "y1", "x2", "m"]).world),
+        [2.0, 11.0, 200.0]
+    );
 }
 
 fn rotation_z(deg: f64) -> [f64; 16] {
@@ -471,6 +487,12 @@ fn setting_an_attribute_to_its_current_value_is_empty() {
     ));
     s.expect_quiet();
     assert_eq!(r.commands_applied, 4);
+    assert!(r.is_empty(), "{r:?}");
+    // The same for a time sample given again.
+    let sample = format!("SetAttributeAtTime \"D\" 0.5 {}", translate(0.0, 1.0, 0.0));
+    s.sync(&sample);
+    let r = s.sync(&sample);
+    s.expect_quiet();
     assert!(r.is_empty(), "{r:?}");
 }
 
