@@ -246,6 +246,25 @@ fn check_prints_located_diagnostics_and_exits_1_on_errors() {
 }
 
 #[test]
+fn diagnostics_inside_multi_line_lists_point_at_the_token() {
+    let o = nodal(
+        &["check", "-"],
+        Some(
+            b"Create \"a\" \"mesh\" SetAttribute \"a\"\n  \"P\" \"point\" 3 [ 0 1 2\n    3 4 5\n  6 x7 8 ] \"n\" \"int\" 3 [ 1\n 2 3 4 ]\n",
+        ),
+    );
+    assert_eq!(status(&o), 1);
+    let err = text(&o.stderr);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(
+        lines[0].starts_with("<stdin>:4:5: error: ") && lines[0].contains("'x7'"),
+        "{err}"
+    );
+    assert!(lines[1].starts_with("<stdin>:4:24: warning: "), "{err}");
+}
+
+#[test]
 fn check_exits_0_on_a_clean_scene_and_on_warnings_only() {
     let o = nodal(&["check", EXAMPLE], None);
     assert_eq!(status(&o), 0, "{}", text(&o.stderr));

@@ -190,25 +190,51 @@ impl<'r> Lexer<'r> {
         r
     }
 
-    /// The fast path for numbers: `prefix` parses the longest number at `pos` and returns
-    /// it with the bytes it used, which saves scanning the token once for its end and again
-    /// to parse it. The token is consumed only if it is exactly that number, followed by a
-    /// delimiter in the buffer; otherwise (junk after the digits, a token cut by the end
-    /// of the buffer) nothing is consumed and the caller falls back on [`Lexer::bare`].
+    /// The bulk of a long list of numbers, in one tight loop: parses whitespace-separated
+    /// numbers at `pos` with `prefix` (which returns the longest number at the start of its
+    /// input and the bytes it used) and appends them to `out` while it holds fewer than
+    /// `limit`. Returns how many numbers were consumed, kept or not.
+    ///
+    /// It stops, consuming nothing of it, at the first token that is not exactly a number
+    /// followed by a delimiter in the buffer: `]`, a comment, junk after digits, a token
+    /// cut by the end of the buffer. The caller takes it from there with `peek` and `bare`,
+    /// so this loop carries no refill, comment or error handling.
     #[inline]
-    pub fn bare_prefix<T>(
+    pub fn numbers<T>(
         &mut self,
-        prefix: impl FnOnce(&[u8]) -> Option<(T, usize)>,
-    ) -> Option<T> {
-        let rest = &self.buf[self.pos..self.end];
-        let (v, n) = prefix(rest)?;
-        match rest.get(n) {
-            Some(&b) if n > 0 && DELIMITER[b as usize] => {
-                self.pos += n;
-                Some(v)
+        out: &mut Vec<T>,
+        limit: usize,
+        prefix: impl Fn(&[u8]) -> Option<(T, usize)>,
+    ) -> usize {
+        let buf = &self.buf[..self.end];
+        let mut i = self.pos;
+        let mut count = 0;
+        loop {
+            while let Some(&b) = buf.get(i) {
+                match b {
+                    b' ' | b'\t' | b'\r' | 0x0b | 0x0c => {}
+                    b'\n' => {
+                        self.line += 1;
+                        self.line_start = self.base + i as u64 + 1;
+                    }
+                    _ => break,
+                }
+                i += 1;
             }
-            _ => None,
+            let rest = &buf[i..];
+            let Some((v, n)) = prefix(rest) else { break };
+            match rest.get(n) {
+                Some(&d) if n > 0 && DELIMITER[d as usize] => {}
+                _ => break,
+            }
+            if out.len() < limit {
+                out.push(v);
+            }
+            count += 1;
+            i += n;
         }
+        self.pos = i;
+        count
     }
 
     /// Reads the quoted string at `pos` (which is `"`) and returns its raw body, escapes not

@@ -14,6 +14,7 @@ use crate::diagnostic::{Code, Diagnostic, Level, Location, Report};
 use crate::input::{Encoding, decompressed};
 use crate::nsi_str::NsiStr;
 use crate::types::{Scalar, Type};
+use std::fmt::Display;
 use std::io::Read;
 use std::sync::Arc;
 
@@ -269,6 +270,10 @@ impl<'r> Reader<'r> {
         let start = self.lex.pos();
         match self.lex.string_raw() {
             Ok(raw) => {
+                // Most strings have no escapes: they need no second copy.
+                if memchr::memchr(b'\\', &raw).is_none() {
+                    return Ok(NsiStr::from(raw));
+                }
                 let (s, unknown) = unescape(&raw);
                 if !unknown.is_empty() {
                     self.diag(
@@ -291,7 +296,8 @@ impl<'r> Reader<'r> {
         }
     }
 
-    fn expect_string(&mut self, command: &str, what: &str) -> Result<NsiStr, Dropped> {
+    /// `what` is only formatted for an error, so that callers can pass `format_args!`.
+    fn expect_string(&mut self, command: &str, what: impl Display) -> Result<NsiStr, Dropped> {
         if self.lex.peek() == Some(b'"') {
             return self.string_token();
         }
@@ -303,14 +309,21 @@ impl<'r> Reader<'r> {
         Err(Dropped)
     }
 
-    fn expect_number<T: Number>(&mut self, command: &str, what: &str) -> Result<T, Dropped> {
+    fn expect_number<T: Number>(
+        &mut self,
+        command: &str,
+        what: impl Display,
+    ) -> Result<T, Dropped> {
         match self.lex.peek() {
-            Some(b) if !matches!(b, b'"' | b'[' | b']') && !self.next_is_keyword() => {
+            Some(b)
+                if !matches!(b, b'"' | b'[' | b']')
+                    && (starts_number(b) || !self.next_is_keyword()) =>
+            {
                 let p = self.lex.pos();
-                let (v, text) = self
+                let v = self
                     .lex
-                    .bare(|s| (T::parse(s), String::from_utf8_lossy(s).into_owned()));
-                v.ok_or_else(|| {
+                    .bare(|s| T::parse(s).ok_or_else(|| String::from_utf8_lossy(s).into_owned()));
+                v.map_err(|text| {
                     self.error_at(
                         p,
                         Code::BAD_NUMBER,
@@ -477,9 +490,9 @@ impl<'r> Reader<'r> {
         let name = self.string_token()?;
         let shown = name.lossy().into_owned();
         let type_at = self.next_pos();
-        let typestr = self.expect_string(command, &format!("the type of \"{shown}\""))?;
+        let typestr = self.expect_string(command, format_args!("the type of \"{shown}\""))?;
         let count_at = self.next_pos();
-        let count = self.expect_number::<i64>(command, &format!("the count of \"{shown}\""));
+        let count = self.expect_number::<i64>(command, format_args!("the count of \"{shown}\""));
         let spec = parse_typespec(typestr.as_bytes());
         let (spec, count) = match (spec, count) {
             (Err(msg), _) => {
@@ -606,6 +619,7 @@ impl<'r> Reader<'r> {
             Some(b'[') => {
                 self.lex.bump();
                 loop {
+                    found += self.lex.numbers(&mut out, expected, T::parse_prefix);
                     match self.lex.peek() {
                         Some(b']') => {
                             self.lex.bump();
@@ -615,13 +629,6 @@ impl<'r> Reader<'r> {
                         Some(b) => {
                             if !starts_number(b) && self.next_is_keyword() {
                                 return self.unclosed(shown);
-                            }
-                            if let Some(v) = self.lex.bare_prefix(T::parse_prefix) {
-                                found += 1;
-                                if out.len() < expected {
-                                    out.push(v);
-                                }
-                                continue;
                             }
                             let p = self.lex.pos();
                             let v = self.lex.bare(|s| {
@@ -646,12 +653,15 @@ impl<'r> Reader<'r> {
                     }
                 }
             }
-            Some(b) if b != b'"' && b != b']' && !self.next_is_keyword() => {
+            Some(b) if b != b'"' && b != b']' && (starts_number(b) || !self.next_is_keyword()) => {
                 // Bare values: 3Delight writes a lone scalar without brackets.
                 while found < expected.max(1) {
                     match self.lex.peek() {
                         Some(b)
-                            if b != b'"' && b != b'[' && b != b']' && !self.next_is_keyword() => {}
+                            if b != b'"'
+                                && b != b'['
+                                && b != b']'
+                                && (starts_number(b) || !self.next_is_keyword()) => {}
                         _ => break,
                     }
                     let p = self.lex.pos();
