@@ -1,0 +1,161 @@
+//! Ray generation: raster position → world-space ray.
+
+use glam::{DMat4, DVec2, DVec3};
+
+use super::clipping::ClippingRange;
+use super::projection::Projection;
+use super::ray::{CameraRay, Differential};
+use super::screen::Screen;
+
+/// Why a camera cannot be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CameraError {
+    /// The camera-to-world matrix has a non-finite entry or cannot be inverted, so the
+    /// rays would be NaN or all parallel.
+    DegenerateTransform,
+}
+
+impl std::fmt::Display for CameraError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CameraError::DegenerateTransform => {
+                f.write_str("camera transform is not finite or not invertible")
+            }
+        }
+    }
+}
+
+impl std::error::Error for CameraError {}
+
+/// A camera bound to one screen: everything ray generation needs, precomputed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    projection: Projection,
+    clipping: ClippingRange,
+    camera_to_world: DMat4,
+    world_to_camera: DMat4,
+    screen: Screen,
+    /// tan(fov/2) for perspective, 1 for orthographic.
+    scale: f64,
+}
+
+impl Camera {
+    /// `camera_to_world` is the resolved world matrix of the camera node (NSI's layout
+    /// read as glam's column-major, so it maps camera-space column vectors to world).
+    pub fn new(
+        projection: Projection,
+        clipping: ClippingRange,
+        camera_to_world: DMat4,
+        screen: Screen,
+    ) -> Result<Camera, CameraError> {
+        let det = camera_to_world.determinant();
+        if !camera_to_world.is_finite() || !det.is_normal() {
+            return Err(CameraError::DegenerateTransform);
+        }
+        let world_to_camera = camera_to_world.inverse();
+        if !world_to_camera.is_finite() {
+            return Err(CameraError::DegenerateTransform);
+        }
+        let scale = match projection {
+            Projection::Perspective { fov_degrees } => (fov_degrees.to_radians() * 0.5).tan(),
+            Projection::Orthographic => 1.0,
+        };
+        Ok(Camera {
+            projection,
+            clipping,
+            camera_to_world,
+            world_to_camera,
+            screen,
+            scale,
+        })
+    }
+
+    pub fn screen(&self) -> &Screen {
+        &self.screen
+    }
+
+    pub fn projection(&self) -> Projection {
+        self.projection
+    }
+
+    pub fn camera_to_world(&self) -> DMat4 {
+        self.camera_to_world
+    }
+
+    /// The ray through raster position `raster` (pixels, y down; pixel (x, y) covers
+    /// `x..x+1` × `y..y+1`, so its centre is `(x + 0.5, y + 0.5)`).
+    pub fn generate_ray(&self, raster: DVec2) -> CameraRay {
+        let s = self.screen.raster_to_screen(raster);
+        let step = self.screen.screen_per_pixel();
+        let m = &self.camera_to_world;
+        match self.projection {
+            Projection::Perspective { .. } => {
+                let d_cam = DVec3::new(s.x * self.scale, s.y * self.scale, -1.0);
+                let d_world = m.transform_vector3(d_cam);
+                // Depth along −Z is the parameter along `d_cam` (its z is −1), so world
+                // distance is depth times this length, whatever scale `m` carries.
+                let len = d_world.length();
+                let dir = d_world / len;
+                let diff = |ds: DVec3| {
+                    let dd = m.transform_vector3(ds);
+                    Differential {
+                        origin: DVec3::ZERO,
+                        direction: (dd - dir * dir.dot(dd)) / len,
+                    }
+                };
+                CameraRay {
+                    origin: m.transform_point3(DVec3::ZERO),
+                    direction: dir,
+                    tmin: self.clipping.near * len,
+                    tmax: self.clipping.far * len,
+                    dx: diff(DVec3::new(step.x * self.scale, 0.0, 0.0)),
+                    dy: diff(DVec3::new(0.0, step.y * self.scale, 0.0)),
+                }
+            }
+            Projection::Orthographic => {
+                let d_world = m.transform_vector3(DVec3::NEG_Z);
+                let len = d_world.length();
+                CameraRay {
+                    origin: m.transform_point3(DVec3::new(s.x, s.y, 0.0)),
+                    direction: d_world / len,
+                    tmin: self.clipping.near * len,
+                    tmax: self.clipping.far * len,
+                    dx: Differential {
+                        origin: m.transform_vector3(DVec3::new(step.x, 0.0, 0.0)),
+                        direction: DVec3::ZERO,
+                    },
+                    dy: Differential {
+                        origin: m.transform_vector3(DVec3::new(0.0, step.y, 0.0)),
+                        direction: DVec3::ZERO,
+                    },
+                }
+            }
+        }
+    }
+
+    /// Camera-space depth of a world point: its distance in front of the camera along
+    /// −Z (negative behind it). This is what a `z` output layer holds.
+    pub fn depth(&self, world: DVec3) -> f64 {
+        -self.world_to_camera.transform_point3(world).z
+    }
+
+    /// Raster position of a world point, `None` behind a perspective camera's eye plane.
+    pub fn world_to_raster(&self, world: DVec3) -> Option<DVec2> {
+        let p = self.world_to_camera.transform_point3(world);
+        let s = match self.projection {
+            Projection::Perspective { .. } => {
+                if p.z >= 0.0 {
+                    return None;
+                }
+                DVec2::new(p.x, p.y) / (-p.z * self.scale)
+            }
+            Projection::Orthographic => DVec2::new(p.x, p.y),
+        };
+        let w = self.screen.screen_window;
+        let [xres, yres] = self.screen.resolution;
+        Some(DVec2::new(
+            (s.x - w.left) / (w.right - w.left) * xres as f64,
+            (w.top - s.y) / (w.top - w.bottom) * yres as f64,
+        ))
+    }
+}
