@@ -14,8 +14,19 @@ new_key_type! {
     pub struct PathId;
 }
 
+/// What a path ends at. Fixed when the path is built (a node's type never changes), so
+/// that removing the paths of a node that was just deleted still counts its instances and
+/// camera views.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum PathKind {
+    Geometry,
+    Camera,
+    Other,
+}
+
 pub struct PathNode {
     pub entity: Entity,
+    pub kind: PathKind,
     pub parent: Option<PathId>,
     pub children: Vec<PathId>,
     pub depth: u32,
@@ -44,6 +55,7 @@ impl Paths {
         let mut nodes = SlotMap::with_key();
         let root = nodes.insert(PathNode {
             entity: root_entity,
+            kind: PathKind::Other,
             parent: None,
             children: Vec::new(),
             depth: 0,

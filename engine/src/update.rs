@@ -15,7 +15,7 @@ use crate::dirty::Dirty;
 use crate::geometry;
 use crate::instances;
 use crate::node::{Node, NodeType};
-use crate::paths::{PathId, PathNode};
+use crate::paths::{PathId, PathKind, PathNode};
 use crate::resolve::{Candidate, ResolvedSet, merge};
 use crate::sources::local_candidates;
 use crate::xform::Motion;
@@ -257,8 +257,15 @@ impl Engine {
             let depth = self.paths.nodes[parent].depth + 1;
             let (world, attrs) = self.evaluate(Some(parent), entity, instance, depth);
             let newly_reachable = !self.paths.is_reachable(entity);
+            let ty = self.type_of(entity).cloned();
+            let kind = match &ty {
+                Some(t) if t.is_geometry() => PathKind::Geometry,
+                Some(t) if t.is_camera() => PathKind::Camera,
+                _ => PathKind::Other,
+            };
             let id = self.paths.insert(PathNode {
                 entity,
+                kind,
                 parent: Some(parent),
                 children: Vec::new(),
                 depth,
@@ -272,14 +279,13 @@ impl Engine {
                 self.paths.nodes[parent].children.push(id);
             }
             report.paths_added += 1;
-            let ty = self.type_of(entity).cloned();
-            if ty.as_ref().is_some_and(NodeType::is_geometry) {
+            if kind == PathKind::Geometry {
                 report.instances_added += 1;
                 if newly_reachable {
                     self.decode_geometry(entity, report);
                 }
             }
-            if ty.as_ref().is_some_and(NodeType::is_camera) {
+            if kind == PathKind::Camera {
                 report.cameras_changed = true;
             }
             let children = self.desired_children(entity);
@@ -299,12 +305,11 @@ impl Engine {
             };
             stack.extend(node.children.iter().copied());
             report.paths_removed += 1;
-            let ty = self.type_of(node.entity).cloned();
-            if ty.as_ref().is_some_and(NodeType::is_geometry) {
-                report.instances_removed += 1;
-            }
-            if ty.as_ref().is_some_and(NodeType::is_camera) {
-                report.cameras_changed = true;
+            // By the path's kind: the node may have been deleted already.
+            match node.kind {
+                PathKind::Geometry => report.instances_removed += 1,
+                PathKind::Camera => report.cameras_changed = true,
+                PathKind::Other => {}
             }
             if !self.paths.is_reachable(node.entity) {
                 self.caches.forget(node.entity);
