@@ -798,3 +798,25 @@ Connect "s2" "out" "s3" "in"
         ["s1.out -> s2.in", "s2.out -> s3.in", "s1.out -> s3.other"]
     );
 }
+
+#[test]
+fn deleting_a_geometry_or_camera_reports_its_instances_and_views() {
+    let mut s = Scene::quiet(&format!(
+        "{}{}{}Connect \"m\" \"\" \"t1\" \"objects\"\nConnect \"m\" \"\" \"t2\" \"objects\"\nCreate \"cam\" \"perspectivecamera\"\nConnect \"cam\" \"\" \"t1\" \"objects\"\n",
+        triangle("m"),
+        transform_under("t1", ".root", [0.0; 3]),
+        transform_under("t2", ".root", [0.0; 3]),
+    ));
+    let r = s.sync("Delete \"m\"");
+    s.expect_quiet();
+    assert_eq!(r.nodes_deleted, 1);
+    assert_eq!(r.paths_removed, 2);
+    assert_eq!(r.instances_removed, 2);
+    assert!(!r.cameras_changed);
+    assert!(s.paths().is_empty());
+    let r = s.sync("Delete \"cam\"");
+    s.expect_quiet();
+    assert_eq!(r.paths_removed, 1);
+    assert!(r.cameras_changed);
+    assert!(s.engine.cameras().is_empty());
+}
