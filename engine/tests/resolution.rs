@@ -708,3 +708,26 @@ fn an_override_of_visibility_shows_on_the_ray_specific_entries_it_wins() {
         )]
     );
 }
+
+#[test]
+fn deleting_a_set_or_an_override_receiver_updates_the_members() {
+    let mut s = Scene::quiet(&format!(
+        "{}Connect \"m\" \"\" \".root\" \"objects\"\nCreate \"S\" \"set\"\nConnect \"m\" \"\" \"S\" \"members\"\n{}",
+        triangle("m"),
+        attributes_on("a", "S", "\"matte\" \"int\" 1 1"),
+    ));
+    assert_eq!(s.resolved(&[".root", "m"], "matte").from, "a");
+    let r = s.sync("Delete \"S\"");
+    s.expect_quiet();
+    assert_eq!(r.instances_attributes_changed, 1);
+    assert!(s.attr(&[".root", "m"], "matte").is_none());
+
+    let mut s = ghost_scene();
+    let r = s.sync("Delete \"mirror_attribute\"");
+    s.expect_quiet();
+    assert_eq!(r.instances_attributes_changed, 2, "body and hat");
+    for geo in ["body", "hat"] {
+        let v = s.resolved(&[".root", "ghost_xform", geo], "visibility");
+        assert!(v.conditional.is_empty(), "{v:?}");
+    }
+}
