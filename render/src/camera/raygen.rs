@@ -94,8 +94,7 @@ impl Camera {
                 let d_world = m.transform_vector3(d_cam);
                 // Depth along −Z is the parameter along `d_cam` (its z is −1), so world
                 // distance is depth times this length, whatever scale `m` carries.
-                let len = d_world.length();
-                let dir = d_world / len;
+                let (dir, len) = unit_and_length(d_world);
                 let diff = |ds: DVec3| {
                     let dd = m.transform_vector3(ds);
                     Differential {
@@ -113,11 +112,10 @@ impl Camera {
                 }
             }
             Projection::Orthographic => {
-                let d_world = m.transform_vector3(DVec3::NEG_Z);
-                let len = d_world.length();
+                let (dir, len) = unit_and_length(m.transform_vector3(DVec3::NEG_Z));
                 CameraRay {
                     origin: m.transform_point3(DVec3::new(s.x, s.y, 0.0)),
-                    direction: d_world / len,
+                    direction: dir,
                     tmin: self.clipping.near * len,
                     tmax: self.clipping.far * len,
                     dx: Differential {
@@ -158,4 +156,16 @@ impl Camera {
             (w.top - s.y) / (w.top - w.bottom) * yres as f64,
         ))
     }
+}
+
+/// Normalises with a pre-scale so that huge screen windows or wide angles, whose
+/// squared length overflows, still give a unit direction.
+fn unit_and_length(v: DVec3) -> (DVec3, f64) {
+    let m = v.abs().max_element();
+    if !(m > 0.0) || !m.is_finite() {
+        return (DVec3::NEG_Z, 1.0);
+    }
+    let scaled = v / m;
+    let l = scaled.length();
+    (scaled / l, l * m)
 }
