@@ -198,8 +198,8 @@ pub(super) fn combine(spec: &LayerSpec, dst: &mut [Accum], src: &[Accum]) {
     }
 }
 
-/// Normalised values of accumulated pixels; a pixel with no (or no positive) weight
-/// gets the background value.
+/// Normalised values of accumulated pixels; a pixel with no weight gets the background
+/// value.
 pub(super) fn resolve_pixels(spec: &LayerSpec, data: &[Accum]) -> Vec<f32> {
     let n = spec.channels;
     let s = stride(spec);
@@ -212,7 +212,9 @@ pub(super) fn resolve_pixels(spec: &LayerSpec, data: &[Accum]) -> Vec<f32> {
             } else {
                 out.extend(std::iter::repeat_n(spec.background, n));
             }
-        } else if w > 1e-12 {
+        } else if w.abs() > 1e-12 {
+            // A negative sum is legitimate with negative lobes and few samples: the
+            // quotient is still the weighted mean (a constant stays that constant).
             out.extend(px[..n].iter().map(|&x| (x / w) as f32));
         } else {
             out.extend(std::iter::repeat_n(spec.background, n));
