@@ -5,4 +5,5 @@
 
 pub mod camera;
 pub mod film;
+pub mod mesh;
 pub mod output;
