@@ -128,6 +128,12 @@ fn crop_windows_count_pixels() {
         assert_eq!(s.crop_window(), s.display_window(), "{bad:?}");
         assert_eq!(w, ["crop"], "{bad:?}");
     }
+    // NDC values that f32 cannot hold exactly still land on the intended pixel.
+    let (s, _) = with(ScreenParams {
+        crop: Some([[0.1, 0.2], [0.9, 0.7]]),
+        ..res(40, 30)
+    });
+    assert_eq!(s.crop_window(), PixelRect::new(4, 6, 36, 21));
     // Adjacent crops partition the frame: no pixel lost, none rendered twice.
     let mut total = 0;
     let cuts = [0.0, 1.0 / 3.0, 0.5, 0.71, 1.0];

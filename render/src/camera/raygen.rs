@@ -162,7 +162,7 @@ impl Camera {
 /// squared length overflows, still give a unit direction.
 fn unit_and_length(v: DVec3) -> (DVec3, f64) {
     let m = v.abs().max_element();
-    if !(m > 0.0) || !m.is_finite() {
+    if !m.is_finite() || m <= 0.0 {
         return (DVec3::NEG_Z, 1.0);
     }
     let scaled = v / m;

@@ -263,9 +263,14 @@ fn decode_crop(
     crop
 }
 
+const CROP_TOLERANCE: f64 = 0.01;
+
 fn crop_pixels_raw(crop: [[f32; 2]; 2], resolution: [u32; 2]) -> PixelRect {
-    // f64 so that `xres · 1.0` is exact and `ceil` lands on the frame's edge.
-    let px = |v: f32, n: u32| (n as f64 * v as f64).ceil() as i32;
+    // NDC comes as f32, so 0.1 is 0.100000001: without the tolerance `ceil` would move
+    // an edge meant to be on pixel 4 of 40 to pixel 5. f32's error is below 0.004 px at
+    // the largest resolution; a hundredth of a pixel absorbs it. Adjacent crops share
+    // edge values, so they still tile the frame exactly.
+    let px = |v: f32, n: u32| (n as f64 * v as f64 - CROP_TOLERANCE).ceil() as i32;
     PixelRect::new(
         px(crop[0][0], resolution[0]),
         px(crop[0][1], resolution[1]),
