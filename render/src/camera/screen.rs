@@ -15,6 +15,7 @@
 
 use glam::DVec2;
 
+use super::bucket::{BucketOrder, buckets};
 use super::rect::{PixelRect, clamp_i32};
 use super::warning::Warning;
 
@@ -185,6 +186,12 @@ impl Screen {
             grow(c.x1, d.x1, self.overscan.right, 1),
             grow(c.y1, d.y1, self.overscan.bottom, 1),
         )
+    }
+
+    /// The buckets of the data window in `order`, those touching the priority window
+    /// first.
+    pub fn buckets(&self, size: u32, order: BucketOrder) -> Vec<PixelRect> {
+        buckets(self.data_window(), size, order, self.priority_window)
     }
 
     /// Maps a raster position (pixels, y down, any real value) to screen space.
