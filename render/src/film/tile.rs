@@ -14,9 +14,12 @@
 
 use glam::DVec2;
 
-use super::filter::FilterKind;
+use super::filter::{FilterKind, MAX_FILTER_WIDTH};
 use super::spec::{Accum, LayerSpec, max_apron, stride};
 use crate::camera::PixelRect;
+
+/// Widest footprint in pixels, per axis, of any filter.
+const FOOTPRINT: usize = MAX_FILTER_WIDTH as usize + 2;
 
 #[derive(Clone, Debug)]
 pub(super) struct TileLayer {
@@ -100,6 +103,15 @@ impl TileFilm {
         }
         let s = stride(&spec);
         let width = rect.width() as usize;
+        // Separable weights per column, computed once per sample rather than per pixel;
+        // the footprint is at most 2·MAX_FILTER_WIDTH/2 + 2 columns wide.
+        let mut wx = [0.0f64; FOOTPRINT];
+        let columns = ((x1 - x0 + 1) as usize).min(FOOTPRINT);
+        if filter.is_separable() {
+            for (i, w) in wx.iter_mut().enumerate().take(columns) {
+                *w = filter.weight_1d(raster.x - ((x0 + i as i64) as f64 + 0.5));
+            }
+        }
         for py in y0..=y1 {
             let dy = raster.y - (py as f64 + 0.5);
             let wy = if filter.is_separable() {
@@ -111,19 +123,18 @@ impl TileFilm {
                 continue;
             }
             let row = (py - rect.y0 as i64) as usize * width;
-            for px in x0..=x1 {
-                let dx = raster.x - (px as f64 + 0.5);
+            for (i, &wxi) in wx.iter().enumerate().take(columns) {
+                let px = x0 + i as i64;
                 let w = if filter.is_separable() {
-                    wy * filter.weight_1d(dx)
+                    wy * wxi
                 } else {
-                    filter.weight(dx, dy)
+                    filter.weight(raster.x - (px as f64 + 0.5), dy)
                 };
                 if w == 0.0 {
                     continue;
                 }
                 let base = (row + (px - rect.x0 as i64) as usize) * s;
-                let px_data = &mut l.data[base..base + s];
-                accumulate(&spec, px_data, &v[..channels], w);
+                accumulate(&spec, &mut l.data[base..base + s], &v[..channels], w);
             }
         }
     }
