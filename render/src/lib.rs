@@ -3,6 +3,7 @@
 //! It reads the engine's published `RenderSnapshot` and never touches the ECS world.
 //! See `ARCHITECTURE.md`.
 
+pub mod accel;
 pub mod camera;
 pub mod film;
 pub mod mesh;

@@ -1,0 +1,245 @@
+//! The bottom-level acceleration structure: one per geometry, shared by its instances.
+
+use super::bvh::{Bvh4, empty_box};
+use super::quality::BuildQuality;
+use super::ray::LocalRay;
+use super::triangle::TriHit;
+use crate::mesh::TriMesh;
+use glam::{Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use rayon::prelude::*;
+
+/// A BVH over a triangle mesh in object space, with the triangles' vertices stored in
+/// leaf order (no indirection while tracing).
+#[derive(Clone, Debug)]
+pub struct Blas {
+    bvh: Bvh4,
+    /// Vertices of the triangle in each leaf slot (`bvh.order[slot]`).
+    verts: Vec<[Vec3A; 3]>,
+    /// The triangles as given, for refits.
+    triangles: Vec<[u32; 3]>,
+    point_count: usize,
+    quality: BuildQuality,
+    /// Triangles left out of the BVH: a point index outside the positions, or a NaN or
+    /// infinite position, or no area at build time.
+    excluded: Vec<u32>,
+}
+
+/// What [`Blas::refit`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Refit {
+    /// Boxes recomputed over the same tree.
+    Refitted,
+    /// A triangle left out of the build (non-finite point, no area) became valid, so the
+    /// tree was rebuilt to include it.
+    Rebuilt,
+}
+
+/// A refit needs the same points, moved: a different count is a new topology.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PointCountMismatch {
+    pub expected: usize,
+    pub got: usize,
+}
+
+impl std::fmt::Display for PointCountMismatch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "refit with {} points of a BVH built over {}: rebuild instead",
+            self.got, self.expected
+        )
+    }
+}
+
+impl std::error::Error for PointCountMismatch {}
+
+fn fetch(positions: &[f32], point_count: usize, tri: [u32; 3]) -> Option<[Vec3A; 3]> {
+    let p = |i: u32| {
+        let i = i as usize;
+        if i >= point_count {
+            return None;
+        }
+        let v = Vec3A::new(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+        v.is_finite().then_some(v)
+    };
+    let v = [p(tri[0])?, p(tri[1])?, p(tri[2])?];
+    usable(&v).then_some(v)
+}
+
+/// Whether a triangle can be hit: finite, with area. A triangle without area has no
+/// normal, and rounding in the test could still report a hit on it.
+fn usable(v: &[Vec3A; 3]) -> bool {
+    let [a, b, c] = v.map(Vec3A::as_dvec3);
+    v.iter().all(|p| p.is_finite()) && (b - a).cross(c - a) != glam::DVec3::ZERO
+}
+
+/// The box of a triangle; empty when it is not `usable`, so it is never hit.
+fn tri_box(v: &[Vec3A; 3]) -> Aabb {
+    if usable(v) {
+        Aabb {
+            min: v[0].min(v[1]).min(v[2]),
+            max: v[0].max(v[1]).max(v[2]),
+        }
+    } else {
+        empty_box()
+    }
+}
+
+impl Blas {
+    /// Builds over `triangles` (point indices into `positions`, xyz triples). Triangles
+    /// with an index out of range, a non-finite point or no area are left out and
+    /// counted. Runs in the current rayon pool.
+    pub fn build(positions: &[f32], triangles: &[[u32; 3]], quality: BuildQuality) -> Blas {
+        let point_count = positions.len() / 3;
+        let valid: Vec<(Aabb, u32)> = triangles
+            .par_iter()
+            .enumerate()
+            .filter_map(|(i, &t)| fetch(positions, point_count, t).map(|v| (tri_box(&v), i as u32)))
+            .collect();
+        let (boxes, ids): (Vec<Aabb>, Vec<u32>) = valid.into_iter().unzip();
+        let mut excluded = Vec::new();
+        if ids.len() != triangles.len() {
+            let mut k = 0;
+            for i in 0..triangles.len() as u32 {
+                if ids.get(k) == Some(&i) {
+                    k += 1;
+                } else {
+                    excluded.push(i);
+                }
+            }
+        }
+        let mut bvh = Bvh4::build(&boxes, &ids, quality);
+        drop(boxes);
+        let verts: Vec<[Vec3A; 3]> = bvh
+            .order
+            .par_iter()
+            .map(|&t| {
+                fetch(positions, point_count, triangles[t as usize]).unwrap_or([Vec3A::NAN; 3])
+            })
+            .collect();
+        bvh.refit(|slot, _| tri_box(&verts[slot]));
+        Blas {
+            bvh,
+            verts,
+            triangles: triangles.to_vec(),
+            point_count,
+            quality,
+            excluded,
+        }
+    }
+
+    /// [`Blas::build`] over a triangulated mesh; triangle ids are the mesh's.
+    pub fn from_mesh(positions: &[f32], mesh: &TriMesh, quality: BuildQuality) -> Blas {
+        Blas::build(positions, &mesh.triangles, quality)
+    }
+
+    /// Moves the points, keeping the tree (cost linear in the triangles, no build). The
+    /// tree's quality degrades with large motions; rebuild now and then.
+    pub fn refit(&mut self, positions: &[f32]) -> Result<Refit, PointCountMismatch> {
+        if positions.len() / 3 != self.point_count {
+            return Err(PointCountMismatch {
+                expected: self.point_count,
+                got: positions.len() / 3,
+            });
+        }
+        let revived = self
+            .excluded
+            .iter()
+            .any(|&t| fetch(positions, self.point_count, self.triangles[t as usize]).is_some());
+        if revived {
+            let triangles = std::mem::take(&mut self.triangles);
+            *self = Blas::build(positions, &triangles, self.quality);
+            return Ok(Refit::Rebuilt);
+        }
+        let (point_count, triangles) = (self.point_count, &self.triangles);
+        self.bvh
+            .order
+            .par_iter()
+            .zip(self.verts.par_iter_mut())
+            .for_each(|(&t, v)| {
+                let tri = triangles[t as usize];
+                let p = |i: u32| {
+                    let i = i as usize * 3;
+                    Vec3A::new(positions[i], positions[i + 1], positions[i + 2])
+                };
+                // Indices were checked at build; a point may have become NaN, or the
+                // triangle flat, which `tri_box` turns into a box no ray hits.
+                debug_assert!((tri.iter().max().copied().unwrap_or(0) as usize) < point_count);
+                *v = [p(tri[0]), p(tri[1]), p(tri[2])];
+            });
+        let verts = &self.verts;
+        self.bvh.refit(|slot, _| tri_box(&verts[slot]));
+        Ok(Refit::Refitted)
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Triangles left out (bad index, non-finite point, no area): for the caller's warning.
+    pub fn excluded_count(&self) -> usize {
+        self.excluded.len()
+    }
+
+    pub fn point_count(&self) -> usize {
+        self.point_count
+    }
+
+    pub fn quality(&self) -> BuildQuality {
+        self.quality
+    }
+
+    /// The object-space bounds, `None` when nothing can be hit.
+    pub fn bounds(&self) -> Option<[Vec3; 2]> {
+        let b = self.bvh.bounds();
+        b.min
+            .cmple(b.max)
+            .all()
+            .then(|| [b.min.into(), b.max.into()])
+    }
+
+    pub(crate) fn bvh_bounds(&self) -> Aabb {
+        self.bvh.bounds()
+    }
+
+    pub(crate) fn slot_triangle(&self, slot: u32) -> u32 {
+        self.bvh.order[slot as usize]
+    }
+
+    pub(crate) fn slot_vertices(&self, slot: u32) -> &[Vec3A; 3] {
+        &self.verts[slot as usize]
+    }
+
+    /// Leaf slots, for the brute-force reference.
+    pub(crate) fn slots(&self) -> u32 {
+        self.verts.len() as u32
+    }
+
+    /// The closest hit before `tmax`, lowering `tmax` to it: (leaf slot, hit).
+    #[inline]
+    pub(crate) fn intersect(&self, r: &LocalRay, tmax: &mut f32) -> Option<(u32, TriHit)> {
+        let mut best = None;
+        self.bvh.closest(&r.boxes, tmax, |first, count, tmax| {
+            for slot in first..first + count {
+                if let Some(h) = r.tri.intersect(&self.verts[slot as usize], r.tmin, *tmax) {
+                    *tmax = h.t;
+                    best = Some((slot, h));
+                }
+            }
+        });
+        best
+    }
+
+    /// Whether any triangle is hit before `tmax`.
+    #[inline]
+    pub(crate) fn occluded(&self, r: &LocalRay, tmax: f32) -> bool {
+        self.bvh.any(&r.boxes, tmax, |first, count| {
+            (first..first + count).any(|slot| {
+                r.tri
+                    .intersect(&self.verts[slot as usize], r.tmin, tmax)
+                    .is_some()
+            })
+        })
+    }
+}

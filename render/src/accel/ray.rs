@@ -1,0 +1,63 @@
+//! Rays: the public world-space ray (f64) and the f32 object-space ray the tests use.
+
+use super::traverse::BoxRay;
+use super::triangle::TriRay;
+use glam::{DVec3, Vec3A};
+
+/// A world-space ray: the points `origin + t·dir` for `tmin < t < tmax`. `dir` need not
+/// be unit length; `t` is measured in units of `dir`, in world and object space alike.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: DVec3,
+    pub dir: DVec3,
+    pub tmin: f64,
+    pub tmax: f64,
+}
+
+impl Ray {
+    /// A ray from `origin` along `dir` with `tmin = 0`, `tmax = ∞`.
+    pub fn new(origin: DVec3, dir: DVec3) -> Ray {
+        Ray {
+            origin,
+            dir,
+            tmin: 0.0,
+            tmax: f64::INFINITY,
+        }
+    }
+
+    pub fn at(&self, t: f64) -> DVec3 {
+        self.origin + self.dir * t
+    }
+}
+
+/// Beyond this an f32 origin has no useful precision left (and the slab test overflows).
+const MAX_COORD: f32 = 1e30;
+
+/// A ray in f32, prepared for the box and triangle tests.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LocalRay {
+    pub boxes: BoxRay,
+    pub tri: TriRay,
+    pub tmin: f32,
+}
+
+impl LocalRay {
+    /// `None` for a ray no test can handle: a non-finite or huge origin, a zero or
+    /// non-finite direction, a NaN `tmin`.
+    pub(crate) fn new(org: Vec3A, dir: Vec3A, tmin: f32) -> Option<LocalRay> {
+        LocalRay::with_margin(org, dir, tmin, 0.0)
+    }
+
+    pub(crate) fn with_margin(org: Vec3A, dir: Vec3A, tmin: f32, margin: f32) -> Option<LocalRay> {
+        let usable = org.is_finite()
+            && org.abs().max_element() < MAX_COORD
+            && dir.is_finite()
+            && dir.abs().max_element() > 0.0
+            && !tmin.is_nan();
+        usable.then(|| LocalRay {
+            boxes: BoxRay::with_margin(org, dir, tmin, margin),
+            tri: TriRay::new(org, dir),
+            tmin,
+        })
+    }
+}

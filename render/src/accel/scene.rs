@@ -1,0 +1,329 @@
+//! The two-level scene: a TLAS over instances, each an f64-placed shared BLAS.
+
+use super::blas::Blas;
+use super::bvh::{Bvh4, empty_box};
+use super::hit::Hit;
+use super::instance::{Instance, Placed, Rejection, TLAS_MARGIN};
+use super::quality::BuildQuality;
+use super::ray::{LocalRay, Ray};
+use super::triangle::TriHit;
+use obvhs::aabb::Aabb;
+use std::sync::Arc;
+
+/// Geometries and instances, with the TLAS over the instances as of the last
+/// [`Scene::commit`]. Queries see only committed state, so edits can be staged while
+/// other threads trace a clone (clones share every BLAS).
+///
+/// Ids are dense indices chosen by the caller (the snapshot's geometry and instance
+/// tables); hits report the instance id.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    quality: BuildQuality,
+    geometries: Vec<Option<Arc<Blas>>>,
+    instances: Vec<Option<Instance>>,
+    /// Committed: instance id → ready instance, or why it is left out.
+    placed: Vec<Option<Result<Placed, Rejection>>>,
+    tlas: Bvh4,
+    live: usize,
+    rejected: usize,
+    dirty_geometries: Vec<u32>,
+    dirty_instances: Vec<u32>,
+    rebuild: bool,
+    /// Instances moved by refits since the TLAS was last built.
+    refitted: usize,
+}
+
+/// What [`Scene::commit`] did to the TLAS.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TlasUpdate {
+    Unchanged,
+    /// Boxes of moved instances updated over the same tree.
+    Refitted,
+    /// Built anew: instances appeared or disappeared, the quality changed, or refits
+    /// had moved too much since the last build.
+    Rebuilt,
+}
+
+/// The outcome of a [`Scene::commit`], for the change report.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Commit {
+    pub tlas: TlasUpdate,
+    /// Instances whose placement was recomputed.
+    pub instances_updated: usize,
+    /// Instances now traced.
+    pub live: usize,
+    /// Instances left out ([`Scene::rejection`] says why): one warning per commit.
+    pub rejected: usize,
+}
+
+/// Edits in plain data, for [`Scene::apply`].
+#[derive(Clone, Debug, Default)]
+pub struct Changes {
+    /// New, rebuilt or refitted BLAS by geometry id (`None` removes the geometry).
+    pub geometries: Vec<(u32, Option<Arc<Blas>>)>,
+    /// Moved, new (`Some`) or removed (`None`) instances by id.
+    pub instances: Vec<(u32, Option<Instance>)>,
+}
+
+fn slot_mut<T: Default>(v: &mut Vec<T>, id: u32) -> &mut T {
+    let i = id as usize;
+    if v.len() <= i {
+        v.resize_with(i + 1, T::default);
+    }
+    &mut v[i]
+}
+
+impl Scene {
+    pub fn new(quality: BuildQuality) -> Scene {
+        Scene {
+            quality,
+            ..Scene::default()
+        }
+    }
+
+    pub fn quality(&self) -> BuildQuality {
+        self.quality
+    }
+
+    /// The TLAS quality; new BLAS take theirs from [`Blas::build`].
+    pub fn set_quality(&mut self, quality: BuildQuality) {
+        if quality != self.quality {
+            self.quality = quality;
+            self.rebuild = true;
+        }
+    }
+
+    /// Sets (or with `None` removes) a geometry; its instances follow at the next commit.
+    pub fn set_geometry(&mut self, id: u32, blas: Option<Arc<Blas>>) {
+        *slot_mut(&mut self.geometries, id) = blas;
+        self.dirty_geometries.push(id);
+    }
+
+    pub fn geometry(&self, id: u32) -> Option<&Arc<Blas>> {
+        self.geometries.get(id as usize)?.as_ref()
+    }
+
+    /// The geometry for a refit in place (copied first if a clone of the scene still
+    /// shares it); its instances follow at the next commit.
+    pub fn geometry_mut(&mut self, id: u32) -> Option<&mut Blas> {
+        let blas = self.geometries.get_mut(id as usize)?.as_mut()?;
+        self.dirty_geometries.push(id);
+        Some(Arc::make_mut(blas))
+    }
+
+    /// Sets (or with `None` removes) an instance.
+    pub fn set_instance(&mut self, id: u32, instance: Option<Instance>) {
+        *slot_mut(&mut self.instances, id) = instance;
+        self.dirty_instances.push(id);
+    }
+
+    pub fn instance(&self, id: u32) -> Option<&Instance> {
+        self.instances.get(id as usize)?.as_ref()
+    }
+
+    /// Why a committed instance takes no part in tracing (`None` if it does, or does
+    /// not exist).
+    pub fn rejection(&self, id: u32) -> Option<Rejection> {
+        match self.placed.get(id as usize)? {
+            Some(Err(r)) => Some(*r),
+            _ => None,
+        }
+    }
+
+    /// Stages `changes` and commits them.
+    pub fn apply(&mut self, changes: Changes) -> Commit {
+        for (id, blas) in changes.geometries {
+            self.set_geometry(id, blas);
+        }
+        for (id, inst) in changes.instances {
+            self.set_instance(id, inst);
+        }
+        self.commit()
+    }
+
+    /// Makes staged edits visible to queries: re-places the changed instances and the
+    /// instances of changed geometries, then refits the TLAS when only a few instances
+    /// moved, or rebuilds it.
+    pub fn commit(&mut self) -> Commit {
+        let mut dirty = std::mem::take(&mut self.dirty_instances);
+        if !self.dirty_geometries.is_empty() {
+            let mut changed = vec![false; self.geometries.len()];
+            for &g in &self.dirty_geometries {
+                if let Some(c) = changed.get_mut(g as usize) {
+                    *c = true;
+                }
+            }
+            self.dirty_geometries.clear();
+            for (id, inst) in self.instances.iter().enumerate() {
+                if inst.is_some_and(|i| changed.get(i.geometry as usize) == Some(&true)) {
+                    dirty.push(id as u32);
+                }
+            }
+        }
+        dirty.sort_unstable();
+        dirty.dedup();
+        let mut structural = std::mem::take(&mut self.rebuild);
+        let mut moved = 0;
+        for &id in &dirty {
+            let new = self.instances[id as usize].map(|inst| {
+                let blas = self
+                    .geometries
+                    .get(inst.geometry as usize)
+                    .and_then(Option::clone)
+                    .ok_or(Rejection::MissingGeometry)?;
+                Placed::new(&inst, blas)
+            });
+            let slot = slot_mut(&mut self.placed, id);
+            let was_live = matches!(slot, Some(Ok(_)));
+            let was_rejected = matches!(slot, Some(Err(_)));
+            let live = matches!(new, Some(Ok(_)));
+            self.rejected -= was_rejected as usize;
+            self.rejected += matches!(new, Some(Err(_))) as usize;
+            self.live -= was_live as usize;
+            self.live += live as usize;
+            *slot = new;
+            if was_live != live {
+                structural = true;
+            } else if live {
+                moved += 1;
+            }
+        }
+        // Refitting keeps the tree of old positions; past a quarter of the instances
+        // moved since the last build its boxes overlap enough that a build (fast for a
+        // TLAS: about 12 ms for 100k instances) pays.
+        let tlas = if structural || 4 * (self.refitted + moved) > self.live {
+            self.build_tlas();
+            TlasUpdate::Rebuilt
+        } else if moved > 0 {
+            self.refitted += moved;
+            let placed = &self.placed;
+            self.tlas.refit(|_, id| world_box(placed, id));
+            TlasUpdate::Refitted
+        } else {
+            TlasUpdate::Unchanged
+        };
+        Commit {
+            tlas,
+            instances_updated: dirty.len(),
+            live: self.live,
+            rejected: self.rejected,
+        }
+    }
+
+    fn build_tlas(&mut self) {
+        let mut boxes = Vec::with_capacity(self.live);
+        let mut ids = Vec::with_capacity(self.live);
+        for (id, p) in self.placed.iter().enumerate() {
+            if let Some(Ok(p)) = p {
+                boxes.push(p.world_box);
+                ids.push(id as u32);
+            }
+        }
+        self.tlas = Bvh4::build(&boxes, &ids, self.quality);
+        let placed = &self.placed;
+        self.tlas.refit(|_, id| world_box(placed, id));
+        self.refitted = 0;
+    }
+
+    fn live(&self, id: u32) -> Option<&Placed> {
+        match self.placed.get(id as usize) {
+            Some(Some(Ok(p))) => Some(p),
+            _ => None,
+        }
+    }
+
+    /// The closest hit of `ray`.
+    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        self.intersect_filtered(ray, |_| true)
+    }
+
+    /// The closest hit of `ray` among the instances `visible(id)` accepts (per-instance
+    /// visibility by ray type, say).
+    pub fn intersect_filtered(
+        &self,
+        ray: &Ray,
+        mut visible: impl FnMut(u32) -> bool,
+    ) -> Option<Hit> {
+        let (world, mut tmax) = world_ray(ray)?;
+        let mut best: Option<(u32, u32, TriHit)> = None;
+        self.tlas
+            .closest(&world.boxes, &mut tmax, |first, count, tmax| {
+                for slot in first..first + count {
+                    let id = self.tlas.order[slot as usize];
+                    let Some(p) = self.live(id) else { continue };
+                    if !visible(id) {
+                        continue;
+                    }
+                    let Some(local) = p.local_ray(ray, world.tmin) else {
+                        continue;
+                    };
+                    if let Some((s, h)) = p.blas.intersect(&local, tmax) {
+                        best = Some((id, s, h));
+                    }
+                }
+            });
+        let (id, slot, h) = best?;
+        Some(Hit::new(id, self.live(id)?, slot, h))
+    }
+
+    /// Whether anything blocks `ray` between `tmin` and `tmax` (shadow rays).
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.occluded_filtered(ray, |_| true)
+    }
+
+    pub fn occluded_filtered(&self, ray: &Ray, mut visible: impl FnMut(u32) -> bool) -> bool {
+        let Some((world, tmax)) = world_ray(ray) else {
+            return false;
+        };
+        self.tlas.any(&world.boxes, tmax, |first, count| {
+            (first..first + count).any(|slot| {
+                let id = self.tlas.order[slot as usize];
+                let Some(p) = self.live(id) else { return false };
+                visible(id)
+                    && p.local_ray(ray, world.tmin)
+                        .is_some_and(|local| p.blas.occluded(&local, tmax))
+            })
+        })
+    }
+
+    /// Every hit of `ray`, testing every triangle of every instance without the BVHs:
+    /// the reference the tests hold traversal to, and a debugging aid. Slow.
+    pub fn all_hits(&self, ray: &Ray) -> Vec<Hit> {
+        let mut out = Vec::new();
+        let Some((world, tmax)) = world_ray(ray) else {
+            return out;
+        };
+        for id in 0..self.placed.len() as u32 {
+            let Some(p) = self.live(id) else { continue };
+            let Some(local) = p.local_ray(ray, world.tmin) else {
+                continue;
+            };
+            for slot in 0..p.blas.slots() {
+                if let Some(h) = local
+                    .tri
+                    .intersect(p.blas.slot_vertices(slot), local.tmin, tmax)
+                {
+                    out.push(Hit::new(id, p, slot, h));
+                }
+            }
+        }
+        out
+    }
+}
+
+fn world_box(placed: &[Option<Result<Placed, Rejection>>], id: u32) -> Aabb {
+    match placed.get(id as usize) {
+        Some(Some(Ok(p))) => p.world_box,
+        _ => empty_box(),
+    }
+}
+
+/// The ray in f32 world space for the TLAS, its box test widened for the rounding of the
+/// origin, and its `tmax` in f32.
+fn world_ray(ray: &Ray) -> Option<(LocalRay, f32)> {
+    let org = ray.origin.as_vec3a();
+    let margin = org.abs().max_element() * 0.5 * TLAS_MARGIN;
+    let local = LocalRay::with_margin(org, ray.dir.as_vec3a(), ray.tmin as f32, margin)?;
+    let tmax = ray.tmax as f32;
+    (tmax > local.tmin && ray.origin.is_finite() && ray.dir.is_finite()).then_some((local, tmax))
+}
