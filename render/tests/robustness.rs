@@ -483,14 +483,14 @@ fn refits_follow_the_points_and_reject_a_new_point_count() {
     assert_eq!(blas.refit(&big), Ok(Refit::Refitted));
     assert!(near(t_of(&blas), 3.0));
     // All points NaN: nothing to hit, no panic.
-    assert_eq!(blas.refit(&vec![f32::NAN; 24]), Ok(Refit::Refitted));
+    assert_eq!(blas.refit(&[f32::NAN; 24]), Ok(Refit::Refitted));
     assert_eq!(t_of(&blas), None);
     assert_eq!(blas.bounds(), None);
     // Back to valid points.
     assert_eq!(blas.refit(&m.positions), Ok(Refit::Refitted));
     assert!(near(t_of(&blas), 4.0));
     // A BLAS built over NaN points rebuilds itself when they become valid.
-    let mut late = Blas::build(&vec![f32::NAN; 24], &m.triangles, BuildQuality::Fast);
+    let mut late = Blas::build(&[f32::NAN; 24], &m.triangles, BuildQuality::Fast);
     assert_eq!(late.excluded_count(), 12);
     assert_eq!(late.refit(&m.positions), Ok(Refit::Rebuilt));
     assert_eq!(late.excluded_count(), 0);
