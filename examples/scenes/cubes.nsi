@@ -156,11 +156,33 @@ SetAttribute "beauty"
   "sortkey" "int" 1 0
 Connect "beauty" "" "screen" "outputlayers"
 
+# Built-in layers that need no shading: the world-space normal and the camera depth.
+Create "normals" "outputlayer"
+SetAttribute "normals"
+  "variablename" "string" 1 "N.world"
+  "variablesource" "string" 1 "builtin"
+  "layertype" "string" 1 "vector"
+  "scalarformat" "string" 1 "half"
+  "sortkey" "int" 1 1
+Connect "normals" "" "screen" "outputlayers"
+
+Create "depth" "outputlayer"
+SetAttribute "depth"
+  "variablename" "string" 1 "z"
+  "variablesource" "string" 1 "builtin"
+  "layertype" "string" 1 "scalar"
+  "scalarformat" "string" 1 "float"
+  "filter" "string" 1 "zmin"
+  "sortkey" "int" 1 2
+Connect "depth" "" "screen" "outputlayers"
+
 Create "exr_driver" "outputdriver"
 SetAttribute "exr_driver"
   "drivername" "string" 1 "exr"
   "imagefilename" "string" 1 "cubes.exr"
 Connect "exr_driver" "" "beauty" "outputdrivers"
+Connect "exr_driver" "" "normals" "outputdrivers"
+Connect "exr_driver" "" "depth" "outputdrivers"
 
 RenderControl "action" "string" 1 "start"
 RenderControl "action" "string" 1 "wait"

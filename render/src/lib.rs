@@ -6,5 +6,6 @@
 pub mod accel;
 pub mod camera;
 pub mod film;
+pub mod frame;
 pub mod mesh;
 pub mod output;

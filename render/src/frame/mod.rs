@@ -1,0 +1,20 @@
+//! A frame: from the engine's snapshot to pixels in the output drivers.
+//!
+//! - [`params`]: snapshot attributes into the camera/film/output parameter structs.
+//! - [`view`]: camera + screen + layers + drivers of one view, broken chains reported.
+//! - [`geometry`]: triangulation and primvar binding of a snapshot geometry.
+//! - [`builtin`]: the built-in output variables (z, alpha, N.world, …).
+//! - [`sampler`]: camera sample positions, a function of the pixel alone.
+//! - [`options`]: `.global` settings.
+//! - [`renderer`]: BLAS/TLAS kept across frames, the parallel tile loop.
+
+pub mod builtin;
+pub mod geometry;
+pub mod options;
+pub mod params;
+pub mod renderer;
+pub mod sampler;
+pub mod view;
+
+pub use options::RenderOptions;
+pub use renderer::{FrameReport, Renderer};

@@ -1,0 +1,77 @@
+//! Camera sample positions: a function of (pixel, sample index, seed) only, which is what
+//! makes images identical for any bucket order, bucket size and thread count.
+
+use glam::DVec2;
+
+fn mix(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^= x >> 16;
+    x
+}
+
+/// The per-pixel rotation of the sequence (Cranley–Patterson), decorrelating neighbours.
+fn rotation(x: i32, y: i32, seed: u32) -> (f64, f64) {
+    let h = mix(mix(mix(x as u32) ^ y as u32) ^ seed);
+    let h2 = mix(h ^ 0x9e37_79b9);
+    (
+        f64::from(h) / 4_294_967_296.0,
+        f64::from(h2) / 4_294_967_296.0,
+    )
+}
+
+/// The R2 low-discrepancy sequence's constants (1/g and 1/g² for the plastic number g).
+const A1: f64 = 0.754_877_666_246_692_7;
+const A2: f64 = 0.569_840_290_998_053_3;
+
+/// Sample `i` of pixel (x, y): a raster position inside the pixel.
+pub fn pixel_sample(x: i32, y: i32, i: u32, seed: u32) -> DVec2 {
+    let (rx, ry) = rotation(x, y, seed);
+    let u = (rx + A1 * f64::from(i)).fract();
+    let v = (ry + A2 * f64::from(i)).fract();
+    DVec2::new(f64::from(x) + u, f64::from(y) + v)
+}
+
+/// The seed of a frame: `.global` `frame`, unless the screen asks for a static pattern.
+pub fn frame_seed(frame: f64, static_pattern: bool) -> u32 {
+    if static_pattern {
+        0
+    } else {
+        mix(frame.to_bits() as u32 ^ (frame.to_bits() >> 32) as u32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_stay_in_their_pixel_and_depend_only_on_their_inputs() {
+        for (x, y) in [(0, 0), (-3, 7), (1919, 1079)] {
+            for i in 0..64 {
+                let p = pixel_sample(x, y, i, 5);
+                assert!(p.x >= f64::from(x) && p.x < f64::from(x + 1));
+                assert!(p.y >= f64::from(y) && p.y < f64::from(y + 1));
+                assert_eq!(p, pixel_sample(x, y, i, 5));
+            }
+        }
+        assert_ne!(pixel_sample(3, 4, 0, 1), pixel_sample(3, 4, 0, 2));
+    }
+
+    #[test]
+    fn samples_cover_the_pixel_evenly() {
+        // 256 samples in 16 × 16 strata: a low-discrepancy sequence leaves few empty.
+        let mut hit = [false; 256];
+        for i in 0..256 {
+            let p = pixel_sample(10, 20, i, 0);
+            let (sx, sy) = (
+                ((p.x - 10.0) * 16.0) as usize,
+                ((p.y - 20.0) * 16.0) as usize,
+            );
+            hit[sy * 16 + sx] = true;
+        }
+        assert!(hit.iter().filter(|&&h| h).count() > 140);
+    }
+}

@@ -1,0 +1,136 @@
+//! One view of a frame: a camera path seen through one screen, its output layers, and the
+//! drivers they feed. Broken chains are reported and skipped, never rendered half-way.
+
+use super::params::{f64s, layer_params, screen_params, string};
+use crate::camera::{Camera, ClippingRange, Projection, Screen};
+use crate::output::{ImageDesc, OutputDriver, OutputLayer, create_driver, image_desc};
+use nodal_engine::snapshot::ViewRecord;
+use nodal_nsi::expand::expand_env;
+
+/// One driver of a view with the layers it receives.
+pub struct DriverSetup {
+    pub handle: String,
+    pub driver: Box<dyn OutputDriver>,
+    pub desc: ImageDesc,
+    /// Indices into [`ViewSetup::layers`], in the driver's `sortkey` order.
+    pub layers: Vec<usize>,
+}
+
+pub struct ViewSetup {
+    /// `camera path / screen`, for messages.
+    pub name: String,
+    pub camera: Camera,
+    pub screen: Screen,
+    pub layers: Vec<OutputLayer>,
+    pub drivers: Vec<DriverSetup>,
+}
+
+/// Builds a view, or explains why it cannot render. `warn` receives every problem that
+/// does not stop it.
+pub fn setup(
+    view: &ViewRecord,
+    tile_size: u32,
+    warn: &mut dyn FnMut(String),
+) -> Result<ViewSetup, String> {
+    let path: Vec<String> = view
+        .camera_path
+        .iter()
+        .map(|h| h.lossy().into_owned())
+        .collect();
+    let name = format!(
+        "camera \"{}\" through screen \"{}\"",
+        path.join(" > "),
+        view.screen.handle
+    );
+    let (screen, warnings) = Screen::decode(&screen_params(&view.screen.attributes));
+    for w in warnings {
+        warn(format!("screen \"{}\": {w}", view.screen.handle));
+    }
+    let cam = &view.camera.attributes;
+    let (projection, w) = Projection::decode(
+        &view.camera_type.name(),
+        f64s(cam, "fov").and_then(|v| v.first().copied()),
+    )
+    .ok_or_else(|| {
+        format!(
+            "{name}: {} cameras are not supported yet",
+            view.camera_type.name()
+        )
+    })?;
+    if let Some(w) = w {
+        warn(format!("camera \"{}\": {w}", view.camera.handle));
+    }
+    let clip = f64s(cam, "clippingrange")
+        .filter(|v| v.len() >= 2)
+        .map(|v| [v[0], v[1]]);
+    let (clipping, w) = ClippingRange::decode(clip);
+    if let Some(w) = w {
+        warn(format!("camera \"{}\": {w}", view.camera.handle));
+    }
+    let shutter = f64s(cam, "shutterrange")
+        .filter(|v| v.len() >= 2)
+        .map_or(0.0, |v| 0.5 * (v[0] + v[1]));
+    let camera = Camera::new(projection, clipping, view.world.at(shutter), screen.clone())
+        .map_err(|e| format!("{name}: {e}"))?;
+    let mut layers = Vec::new();
+    let mut drivers: Vec<(String, Box<dyn OutputDriver>, Vec<usize>)> = Vec::new();
+    for l in &view.layers {
+        let (layer, warnings) = OutputLayer::decode(&layer_params(&l.layer.attributes));
+        for w in warnings {
+            warn(format!("outputlayer \"{}\": {w}", l.layer.handle));
+        }
+        if l.drivers.is_empty() {
+            warn(format!(
+                "outputlayer \"{}\" of {name} has no output driver; it is not rendered",
+                l.layer.handle
+            ));
+            continue;
+        }
+        let index = layers.len();
+        layers.push(layer);
+        for d in &l.drivers {
+            let handle = d.handle.lossy().into_owned();
+            if let Some(entry) = drivers.iter_mut().find(|(h, _, _)| *h == handle) {
+                entry.2.push(index);
+                continue;
+            }
+            let drivername = string(&d.attributes, "drivername").unwrap_or_default();
+            let filename = string(&d.attributes, "imagefilename").unwrap_or_default();
+            let filename = String::from_utf8_lossy(&expand_env(filename.as_bytes())).into_owned();
+            match create_driver(&drivername, &filename) {
+                Ok(driver) => drivers.push((handle, driver, vec![index])),
+                Err(e) => warn(format!(
+                    "outputdriver \"{handle}\": {e}; its layers are not written"
+                )),
+            }
+        }
+    }
+    if drivers.is_empty() {
+        return Err(format!(
+            "{name} has no output layer with a working driver; it is not rendered"
+        ));
+    }
+    let drivers = drivers
+        .into_iter()
+        .map(|(handle, driver, idx)| {
+            let own: Vec<OutputLayer> = idx.iter().map(|&i| layers[i].clone()).collect();
+            let (desc, order, warnings) = image_desc(&screen, &own, tile_size);
+            for w in warnings {
+                warn(format!("outputdriver \"{handle}\": {w}"));
+            }
+            DriverSetup {
+                handle,
+                driver,
+                desc,
+                layers: order.into_iter().map(|o| idx[o]).collect(),
+            }
+        })
+        .collect();
+    Ok(ViewSetup {
+        name,
+        camera,
+        screen,
+        layers,
+        drivers,
+    })
+}
