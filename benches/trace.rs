@@ -1,0 +1,303 @@
+//! `trace`: BVH build and primary-ray throughput of `nodal_render::accel` on a displaced
+//! grid of 1,002,528 triangles, on 1 and 2 threads.
+//!
+//! Rays are a 1024×1024 pinhole camera's, traced through the whole two-level scene (TLAS,
+//! f64 instance transform, BLAS, hit assembly), either in tile order (16×16 tiles, the way
+//! the renderer traces: coherent) or the same rays shuffled. For reference the table also
+//! traces obvhs's own BVH2 and CWBVH (Möller–Trumbore, not watertight, one level) on the
+//! same rays.
+//!
+//! Run: `cargo bench --bench trace`. It first prints one table (each cell the best of 3
+//! runs, measured in this run), then criterion's figures.
+
+use criterion::{Criterion, Throughput, criterion_group};
+use glam::{DVec3, Vec3A};
+use nodal_render::accel::{Blas, BuildQuality, Instance, Ray, Scene};
+use obvhs::BvhBuildParams;
+use obvhs::ray::{Ray as ORay, RayHit};
+use obvhs::triangle::Triangle;
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+const GRID: u32 = 708;
+const RES: u32 = 1024;
+const TILE: u32 = 16;
+
+/// A displaced grid over [-1, 1]²: hills and ripples, 2·GRID² triangles.
+fn terrain() -> (Vec<f32>, Vec<[u32; 3]>) {
+    let n = GRID;
+    let mut p = Vec::with_capacity(((n + 1) * (n + 1) * 3) as usize);
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (
+                i as f32 / n as f32 * 2.0 - 1.0,
+                j as f32 / n as f32 * 2.0 - 1.0,
+            );
+            let z = 0.12 * (3.0 * x).sin() * (2.5 * y).cos()
+                + 0.03 * (17.0 * x + 11.0 * y).sin()
+                + 0.01 * (53.0 * x).cos() * (47.0 * y).sin();
+            p.extend_from_slice(&[x, y, z]);
+        }
+    }
+    let id = |i: u32, j: u32| j * (n + 1) + i;
+    let mut t = Vec::with_capacity((2 * n * n) as usize);
+    for j in 0..n {
+        for i in 0..n {
+            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    (p, t)
+}
+
+/// A pinhole camera above the terrain looking across it, its rays in tile order.
+fn camera_rays() -> Vec<Ray> {
+    let eye = DVec3::new(0.0, -1.7, 0.8);
+    let forward = (DVec3::new(0.0, 0.2, -0.1) - eye).normalize();
+    let right = forward.cross(DVec3::Z).normalize();
+    let up = right.cross(forward);
+    let tan = (50f64.to_radians() / 2.0).tan();
+    let mut rays = Vec::with_capacity((RES * RES) as usize);
+    for ty in (0..RES).step_by(TILE as usize) {
+        for tx in (0..RES).step_by(TILE as usize) {
+            for y in ty..ty + TILE {
+                for x in tx..tx + TILE {
+                    let sx = ((x as f64 + 0.5) / RES as f64 * 2.0 - 1.0) * tan;
+                    let sy = (1.0 - (y as f64 + 0.5) / RES as f64 * 2.0) * tan;
+                    let dir = (forward + right * sx + up * sy).normalize();
+                    rays.push(Ray::new(eye, dir));
+                }
+            }
+        }
+    }
+    rays
+}
+
+fn shuffled(rays: &[Ray]) -> Vec<Ray> {
+    let mut out = rays.to_vec();
+    let mut s = 0x9E37_79B9_7F4A_7C15u64;
+    for i in (1..out.len()).rev() {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        out.swap(i, (s % (i as u64 + 1)) as usize);
+    }
+    out
+}
+
+fn scene(blas: Arc<Blas>, quality: BuildQuality) -> Scene {
+    let mut s = Scene::new(quality);
+    s.set_geometry(0, Some(blas));
+    s.set_instance(
+        0,
+        Some(Instance {
+            geometry: 0,
+            transform: glam::DMat4::IDENTITY,
+        }),
+    );
+    s.commit();
+    s
+}
+
+/// Hits, tracing tile-sized chunks in parallel as the renderer will.
+fn trace(scene: &Scene, rays: &[Ray]) -> usize {
+    rays.par_chunks((TILE * TILE) as usize)
+        .map(|c| c.iter().filter(|r| scene.intersect(r).is_some()).count())
+        .sum()
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a rayon pool")
+}
+
+fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
+    let mut best = Duration::MAX;
+    let mut out = None;
+    for _ in 0..runs {
+        let t = Instant::now();
+        let r = f();
+        best = best.min(t.elapsed());
+        out = Some(r);
+    }
+    (best, out.expect("at least one run"))
+}
+
+/// The obvhs reference: its own traversal and Möller–Trumbore over triangles in leaf
+/// order.
+enum Reference {
+    Bvh2(obvhs::bvh2::Bvh2, Vec<Triangle>),
+    Cwbvh(obvhs::cwbvh::CwBvh, Vec<Triangle>),
+}
+
+impl Reference {
+    fn hit(&self, r: &Ray) -> bool {
+        let ray = ORay::new(r.origin.as_vec3a(), r.dir.as_vec3a(), 0.0, f32::INFINITY);
+        let mut hit = RayHit::none();
+        match self {
+            Reference::Bvh2(b, t) => b.ray_traverse(ray, &mut hit, |ray, i| t[i].intersect(ray)),
+            Reference::Cwbvh(b, t) => b.ray_traverse(ray, &mut hit, |ray, i| t[i].intersect(ray)),
+        }
+    }
+
+    fn trace(&self, rays: &[Ray]) -> usize {
+        rays.par_chunks((TILE * TILE) as usize)
+            .map(|c| c.iter().filter(|r| self.hit(r)).count())
+            .sum()
+    }
+}
+
+fn reference(positions: &[f32], tris: &[[u32; 3]], cw: bool) -> Reference {
+    let v = |i: u32| Vec3A::from_slice(&positions[i as usize * 3..]);
+    let tris: Vec<Triangle> = tris
+        .iter()
+        .map(|t| Triangle {
+            v0: v(t[0]),
+            v1: v(t[1]),
+            v2: v(t[2]),
+        })
+        .collect();
+    let params = BvhBuildParams::medium_build();
+    let mut d = Duration::default();
+    if cw {
+        let b = obvhs::cwbvh::builder::build_cwbvh_from_tris(&tris, params, &mut d);
+        let t = b
+            .primitive_indices
+            .iter()
+            .map(|&i| tris[i as usize])
+            .collect();
+        Reference::Cwbvh(b, t)
+    } else {
+        let b = obvhs::bvh2::builder::build_bvh2_from_tris(&tris, params, &mut d);
+        let t = b
+            .primitive_indices
+            .iter()
+            .map(|&i| tris[i as usize])
+            .collect();
+        Reference::Bvh2(b, t)
+    }
+}
+
+fn mrays(n: usize, d: Duration) -> f64 {
+    n as f64 / d.as_secs_f64() / 1e6
+}
+
+fn summary() {
+    let (positions, tris) = terrain();
+    let rays = camera_rays();
+    let mixed = shuffled(&rays);
+    let pools = [pool(1), pool(2)];
+    println!(
+        "\ntrace: {} triangles, {}x{} primary rays; best of 3 per cell",
+        tris.len(),
+        RES,
+        RES
+    );
+    println!(
+        "{:<34} {:>18} {:>18}",
+        "BLAS build", "1 thread", "2 threads"
+    );
+    let mut blas = Vec::new();
+    for (q, name) in [
+        (BuildQuality::Fast, "Fast (obvhs very_fast)"),
+        (BuildQuality::High, "High (obvhs medium)"),
+    ] {
+        let mut cells = Vec::new();
+        for p in &pools {
+            let (d, b) = best_of(3, || p.install(|| Blas::build(&positions, &tris, q)));
+            cells.push(format!(
+                "{:.3} s {:5.2} Mt/s",
+                d.as_secs_f64(),
+                tris.len() as f64 / d.as_secs_f64() / 1e6
+            ));
+            blas.push(Arc::new(b));
+        }
+        println!("{name:<34} {:>18} {:>18}", cells[0], cells[1]);
+    }
+    let (d, _) = best_of(3, || {
+        let mut b = (*blas[3]).clone();
+        pools[0].install(|| b.refit(&positions).map(|_| ()))
+    });
+    println!(
+        "{:<34} {:>18}",
+        "refit (same points)",
+        format!("{:.3} s", d.as_secs_f64())
+    );
+
+    println!(
+        "\n{:<34} {:>9} {:>9} {:>9} {:>9}   hits",
+        "primary rays, Mrays/s", "tile 1T", "tile 2T", "shuf 1T", "shuf 2T"
+    );
+    let row = |name: &str, f: &(dyn Fn(&[Ray]) -> usize + Sync)| {
+        let mut cells = Vec::new();
+        let mut hits = 0;
+        for rs in [&rays, &mixed] {
+            for p in &pools {
+                let (d, h) = best_of(3, || p.install(|| f(rs)));
+                cells.push(mrays(rs.len(), d));
+                hits = h;
+            }
+        }
+        println!(
+            "{name:<34} {:>9.2} {:>9.2} {:>9.2} {:>9.2}   {:.1}%",
+            cells[0],
+            cells[1],
+            cells[2],
+            cells[3],
+            100.0 * hits as f64 / rays.len() as f64
+        );
+    };
+    for (k, name) in [(1, "nodal BVH4, Fast"), (3, "nodal BVH4, High")] {
+        let s = scene(blas[k].clone(), BuildQuality::Fast);
+        row(name, &|rs| trace(&s, rs));
+    }
+    for (cw, name) in [
+        (false, "obvhs BVH2 medium (reference)"),
+        (true, "obvhs CWBVH medium (reference)"),
+    ] {
+        let r = pools[1].install(|| reference(&positions, &tris, cw));
+        row(name, &|rs| r.trace(rs));
+    }
+}
+
+fn benches(c: &mut Criterion) {
+    let (positions, tris) = terrain();
+    let rays = camera_rays();
+    let mixed = shuffled(&rays);
+    let mut g = c.benchmark_group("trace");
+    g.sample_size(10);
+    g.measurement_time(Duration::from_secs(6));
+    g.throughput(Throughput::Elements(tris.len() as u64));
+    for threads in [1, 2] {
+        let p = pool(threads);
+        for (q, name) in [(BuildQuality::Fast, "fast"), (BuildQuality::High, "high")] {
+            g.bench_function(format!("build/{name}/{threads}T"), |b| {
+                b.iter(|| p.install(|| Blas::build(&positions, &tris, q)))
+            });
+        }
+    }
+    let blas = Arc::new(pool(2).install(|| Blas::build(&positions, &tris, BuildQuality::High)));
+    let s = scene(blas, BuildQuality::Fast);
+    g.throughput(Throughput::Elements(rays.len() as u64));
+    for threads in [1, 2] {
+        let p = pool(threads);
+        g.bench_function(format!("primary/coherent/{threads}T"), |b| {
+            b.iter(|| p.install(|| trace(&s, &rays)))
+        });
+        g.bench_function(format!("primary/shuffled/{threads}T"), |b| {
+            b.iter(|| p.install(|| trace(&s, &mixed)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(group, benches);
+
+fn main() {
+    summary();
+    group();
+    Criterion::default().configure_from_args().final_summary();
+}
