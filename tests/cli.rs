@@ -271,7 +271,7 @@ fn check_exits_0_on_a_clean_scene_and_on_warnings_only() {
     assert!(o.stderr.is_empty(), "{}", text(&o.stderr));
     assert_eq!(
         text(&o.stdout),
-        "1 file, 53 commands: 0 errors, 0 warnings\n"
+        "1 file, 61 commands: 0 errors, 0 warnings\n"
     );
 
     let o = nodal(
@@ -302,29 +302,67 @@ fn check_applies_several_files_and_reports_missing_ones() {
     );
 }
 
+/// A small scene for `render`: one quad seen by a camera, a depth layer into an EXR.
+const QUAD: &str = r#"
+Create "quad" "mesh"
+SetAttribute "quad" "nvertices" "int" 1 4 "P" "point" 4 [ -1 -1 0  1 -1 0  1 1 0  -1 1 0 ]
+Connect "quad" "" ".root" "objects"
+Create "cam_xf" "transform"
+SetAttribute "cam_xf" "transformationmatrix" "doublematrix" 1 [ 1 0 0 0 0 1 0 0 0 0 1 0 0 0 3 1 ]
+Connect "cam_xf" "" ".root" "objects"
+Create "cam" "perspectivecamera"
+Connect "cam" "" "cam_xf" "objects"
+Create "scr" "screen"
+SetAttribute "scr" "resolution" "int[2]" 1 [ 16 8 ] "oversampling" "int" 1 2
+Connect "scr" "" "cam" "screens"
+Create "z" "outputlayer"
+SetAttribute "z" "variablename" "string" 1 "z" "variablesource" "string" 1 "builtin"
+  "layertype" "string" 1 "scalar" "scalarformat" "string" 1 "float"
+Connect "z" "" "scr" "outputlayers"
+Create "drv" "outputdriver"
+SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "quad.exr"
+Connect "drv" "" "z" "outputdrivers"
+"#;
+
 #[test]
-fn render_applies_the_scene_then_exits_3_without_writing_an_image() {
+fn render_writes_the_scene_outputs_and_one_frame_per_start() {
     let dir = scratch("render");
-    let o = nodal_in(Some(&dir), &["render", EXAMPLE], None);
-    assert_eq!(status(&o), 3, "{}", text(&o.stderr));
-    assert_eq!(
-        text(&o.stdout),
-        "1 file, 53 commands: 0 errors, 0 warnings\n"
-    );
+    let o = nodal_in(Some(&dir), &["render", "-"], Some(QUAD.as_bytes()));
+    assert_eq!(status(&o), 0, "{}", text(&o.stderr));
     assert!(
-        text(&o.stderr).contains("rendering is not available"),
+        text(&o.stdout).ends_with("0 errors, 0 warnings; 1 frame\n"),
+        "{}",
+        text(&o.stdout)
+    );
+    // 16 × 8 pixels and the default filter's 1-pixel apron around the one bucket: 18 × 10
+    // pixels of 2 samples.
+    assert!(
+        text(&o.stderr).contains("frame 1: 1 view rendered, 360 camera rays"),
         "{}",
         text(&o.stderr)
     );
-    let written: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-    assert!(written.is_empty(), "render wrote {written:?}");
+    assert!(dir.join("quad.exr").is_file());
+    let twice = format!(
+        "{QUAD}RenderControl \"action\" \"string\" 1 \"start\"\nSetAttribute \"scr\" \"oversampling\" \"int\" 1 1\nRenderControl \"action\" \"string\" 1 \"start\"\n"
+    );
+    let o = nodal_in(Some(&dir), &["render", "-"], Some(twice.as_bytes()));
+    assert_eq!(status(&o), 0, "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).ends_with("; 2 frames\n"),
+        "{}",
+        text(&o.stdout)
+    );
+    assert!(
+        text(&o.stderr).contains("frame 2: 1 view rendered, 180 camera rays"),
+        "{}",
+        text(&o.stderr)
+    );
 }
 
 #[test]
 fn render_exits_1_when_the_scene_has_errors() {
     let o = nodal(&["render", "-"], Some(BAD.as_bytes()));
     assert_eq!(status(&o), 1);
-    assert!(!text(&o.stderr).contains("rendering is not available"));
 }
 
 #[test]
@@ -359,7 +397,7 @@ fn help_and_version() {
             &["Usage: nodal cat", "--output <OUT>", "<FILE>..."][..],
         ),
         ("check", &["Usage: nodal check", "<FILE>..."]),
-        ("render", &["Usage: nodal render", "status 3"]),
+        ("render", &["Usage: nodal render", "RenderControl"]),
     ] {
         let o = nodal(&[sub, "--help"], None);
         assert_eq!(status(&o), 0);

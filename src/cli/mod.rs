@@ -22,8 +22,6 @@ pub mod exit {
     pub const ERRORS: u8 = 1;
     /// The command line itself was wrong (clap uses the same status).
     pub const USAGE: u8 = 2;
-    /// The scene was applied, but this build cannot render it.
-    pub const NO_RENDERER: u8 = 3;
 }
 
 /// Nodal reads Nodal Scene Interface (NSI) streams: ASCII, or gzip-compressed ASCII.
@@ -31,8 +29,7 @@ pub mod exit {
 /// A FILE of `-` is standard input. Diagnostics go to standard error, one per line, as
 /// `file:line:col: level: message`.
 ///
-/// Exit status: 0 success, 1 errors were reported, 2 usage error, 3 (render) no renderer
-/// in this build.
+/// Exit status: 0 success, 1 errors were reported, 2 usage error.
 #[derive(Parser, Debug)]
 #[command(name = "nodal", version, propagate_version = true)]
 pub struct Cli {

@@ -324,6 +324,7 @@ impl Renderer {
             self.say(report, Level::Warning, w);
         }
         self.update(snap, options.bvh_quality, report, &mut out);
+        let progress = progress.filter(|_| options.progress);
         let mut views = Vec::new();
         for v in &snap.views {
             let mut warnings = Vec::new();
