@@ -6,13 +6,13 @@ use crate::node::Action;
 use crate::stream::Stream;
 use nodal_engine::Engine;
 use nodal_nsi::{Arg, Code, Command, CommandSink, Diagnostic, Level, NsiStr, Report, arg};
+use nodal_render::frame::Renderer;
 use std::collections::HashSet;
 use std::fmt;
 use std::hash::{Hash, Hasher};
 use std::io::Write;
 use std::marker::PhantomData;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// An NSI context: a scene being described to the renderer (`type` `render`, the default)
@@ -42,12 +42,16 @@ struct Inner {
     kind: &'static str,
     handler: Arc<Handler>,
     backend: Mutex<Backend>,
-    /// Rendering is not there yet; saying so at every `start` would bury other messages.
-    said_no_render: AtomicBool,
+}
+
+/// A render context's scene and the renderer that keeps its BVHs across frames.
+struct Scene {
+    engine: Engine,
+    renderer: Renderer,
 }
 
 enum Backend {
-    Render(Box<Engine>),
+    Render(Box<Scene>),
     Stream(Stream),
 }
 
@@ -218,14 +222,16 @@ impl<'a> Context<'a> {
                         .into(),
                 );
             }
-            Backend::Render(Box::new(Engine::new(handler.clone())))
+            Backend::Render(Box::new(Scene {
+                engine: Engine::new(handler.clone()),
+                renderer: Renderer::new(),
+            }))
         };
         Some(Context {
             inner: Arc::new(Inner {
                 kind: if apistream { "apistream" } else { "render" },
                 handler,
                 backend: Mutex::new(backend),
-                said_no_render: AtomicBool::new(false),
             }),
             _lifetime: PhantomData,
         })
@@ -242,7 +248,7 @@ impl<'a> Context<'a> {
     fn apply(&self, cmd: Command) {
         let mut backend = self.inner.lock();
         match &mut *backend {
-            Backend::Render(engine) => engine.command(cmd, None),
+            Backend::Render(scene) => scene.engine.command(cmd, None),
             Backend::Stream(stream) => stream.write(&cmd, self.report()),
         }
     }
@@ -348,10 +354,10 @@ impl<'a> Context<'a> {
     /// `callback!("callback", StatusCallback::new(..))` told of status changes.
     ///
     /// `start`, `synchronize` and `wait` bring the scene up to date with every call made
-    /// before them. Nodal cannot render images yet: `start` says so once per context, as
-    /// a warning, and tells the status callback that the render was
-    /// [`Aborted`](RenderStatus::Aborted), so that code waiting for the end of a render
-    /// does not wait forever.
+    /// before them. `start` renders every view of the scene into its output drivers
+    /// before it returns (rendering in the background is not there yet), then tells the
+    /// status callback [`Completed`](RenderStatus::Completed), or
+    /// [`Aborted`](RenderStatus::Aborted) when there was nothing to render.
     pub fn render_control(&self, action: Action, args: Option<&[Arg]>) {
         let args = args.unwrap_or(&[]);
         let status = match arg::find(args, "callback") {
@@ -382,36 +388,40 @@ impl<'a> Context<'a> {
             .filter(|a| a.name() != "action" && a.name() != "callback")
             .collect();
         args.push(Arg::string("action", &[action.as_str()]));
-        let rendering_asked = {
+        let rendered = {
             let mut backend = self.inner.lock();
             match &mut *backend {
-                Backend::Render(engine) => {
-                    engine.command(Command::RenderControl { args }, None);
+                Backend::Render(scene) => {
+                    scene.engine.command(Command::RenderControl { args }, None);
                     if matches!(action, Action::Start | Action::Synchronize | Action::Wait) {
-                        engine.synchronize();
+                        scene.engine.synchronize();
                     }
-                    action == Action::Start
+                    (action == Action::Start).then(|| {
+                        let snapshot = scene.engine.snapshot();
+                        scene
+                            .renderer
+                            .render(&snapshot, self.report(), None)
+                            .views_rendered
+                    })
                 }
                 Backend::Stream(stream) => {
                     stream.write(&Command::RenderControl { args }, self.report());
                     stream.flush(self.report());
-                    false
+                    None
                 }
             }
         };
-        if rendering_asked {
-            if !self.inner.said_no_render.swap(true, Ordering::Relaxed) {
-                warning(
-                    self.report(),
-                    Code::NOT_AVAILABLE,
-                    "RenderControl \"start\": rendering is not available yet; the scene is \
-                     synchronized but no image is made"
-                        .into(),
-                );
-            }
-            if let Some(cb) = status {
-                cb.call(self, RenderStatus::Aborted);
-            }
+        if let (Some(views), Some(cb)) = (rendered, status) {
+            // With nothing to render the render ends as aborted (the manual), so that code
+            // waiting for its end does not wait forever.
+            cb.call(
+                self,
+                if views > 0 {
+                    RenderStatus::Completed
+                } else {
+                    RenderStatus::Aborted
+                },
+            );
         }
     }
 }

@@ -393,7 +393,7 @@ fn bad_begin_type_is_reported_and_a_render_context_made() {
         "{heard:?}"
     );
     assert!(
-        codes.contains(&nodal::nsi::Code::NOT_AVAILABLE.0),
+        codes.contains(&nodal::nsi::Code::NOTHING_TO_RENDER.0),
         "{heard:?}"
     );
 }
@@ -504,7 +504,7 @@ fn the_last_clone_ends_the_context() {
 }
 
 #[test]
-fn start_synchronizes_warns_once_and_reports_aborted() {
+fn start_with_nothing_to_render_warns_once_and_reports_aborted() {
     let ears = Ears::default();
     let ctx = Context::new(Some(&[nodal::callback!("errorhandler", ears.handler())]))
         .expect("a render context");
@@ -526,8 +526,8 @@ fn start_synchronizes_warns_once_and_reports_aborted() {
     let heard = ears.take();
     assert_eq!(heard.len(), 1, "said once per context: {heard:?}");
     assert_eq!(heard[0].level, log::Level::Warn);
-    assert_eq!(heard[0].code, nodal::nsi::Code::NOT_AVAILABLE.0);
-    assert!(heard[0].message.contains("rendering is not available yet"));
+    assert_eq!(heard[0].code, nodal::nsi::Code::NOTHING_TO_RENDER.0);
+    assert!(heard[0].message.contains("nothing to render"), "{heard:?}");
     assert_eq!(
         *statuses.lock().unwrap_or_else(|e| e.into_inner()),
         [RenderStatus::Aborted, RenderStatus::Aborted]
@@ -587,4 +587,83 @@ fn a_stream_write_error_is_reported_once_and_calls_go_on() {
     assert_eq!(heard[0].level, log::Level::Error);
     assert_eq!(heard[0].code, nodal::nsi::Code::IO.0);
     assert!(heard[0].message.contains("/dev/full"), "{heard:?}");
+}
+
+#[test]
+fn start_renders_the_views_and_reports_completed() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("context-render");
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let image = dir.join("quad.exr");
+    let _ = std::fs::remove_file(&image);
+    let ears = Ears::default();
+    let ctx = Context::new(Some(&[nodal::callback!("errorhandler", ears.handler())]))
+        .expect("a render context");
+    ctx.create("quad", nodal::MESH, None);
+    ctx.set_attribute(
+        "quad",
+        &[
+            nodal::i32!("nvertices", 4),
+            nodal::point_slice!(
+                "P",
+                &[
+                    [-1.0, -1.0, 0.0],
+                    [1.0, -1.0, 0.0],
+                    [1.0, 1.0, 0.0],
+                    [-1.0, 1.0, 0.0]
+                ]
+            ),
+        ],
+    );
+    ctx.connect("quad", None, nodal::ROOT, "objects", None);
+    ctx.create("cam_xf", nodal::TRANSFORM, None);
+    ctx.set_attribute(
+        "cam_xf",
+        &[nodal::matrix_f64!(
+            "transformationmatrix",
+            &[
+                1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 3.0, 1.0
+            ]
+        )],
+    );
+    ctx.connect("cam_xf", None, nodal::ROOT, "objects", None);
+    ctx.create("cam", nodal::PERSPECTIVE_CAMERA, None);
+    ctx.connect("cam", None, "cam_xf", "objects", None);
+    ctx.create("scr", nodal::SCREEN, None);
+    ctx.set_attribute(
+        "scr",
+        &[nodal::i32_slice!("resolution", &[8, 8]).array_len(2)],
+    );
+    ctx.connect("scr", None, "cam", "screens", None);
+    ctx.create("alpha", nodal::OUTPUT_LAYER, None);
+    ctx.set_attribute(
+        "alpha",
+        &[
+            nodal::string!("variablename", "alpha"),
+            nodal::string!("variablesource", "builtin"),
+            nodal::string!("layertype", "scalar"),
+        ],
+    );
+    ctx.connect("alpha", None, "scr", "outputlayers", None);
+    ctx.create("drv", nodal::OUTPUT_DRIVER, None);
+    ctx.set_attribute(
+        "drv",
+        &[
+            nodal::string!("drivername", "exr"),
+            nodal::string!("imagefilename", image.to_string_lossy().as_ref()),
+        ],
+    );
+    ctx.connect("drv", None, "alpha", "outputdrivers", None);
+    let statuses = Arc::new(Mutex::new(Vec::new()));
+    let seen = statuses.clone();
+    let status = StatusCallback::new(move |_ctx: &Context, status: RenderStatus| {
+        seen.lock().unwrap_or_else(|e| e.into_inner()).push(status);
+    });
+    ctx.render_control(Action::Start, Some(&[nodal::callback!("callback", status)]));
+    ctx.render_control(Action::Wait, None);
+    assert!(ears.take().is_empty());
+    assert_eq!(
+        *statuses.lock().unwrap_or_else(|e| e.into_inner()),
+        [RenderStatus::Completed]
+    );
+    assert!(image.is_file(), "start wrote {}", image.display());
 }

@@ -352,7 +352,8 @@ fn nsi_crate_callbacks_and_references_port_unchanged() {
         "{seen:?}"
     );
     assert!(
-        seen[1].starts_with("warn [2004] RenderControl \"start\": rendering is not available yet"),
+        seen[1].starts_with("warn [5001] the scene has no camera")
+            && seen[1].contains("nothing to render"),
         "{seen:?}"
     );
 }

@@ -38,7 +38,8 @@ impl fmt::Display for Level {
 }
 
 /// Numeric message ids, so that handlers and `.global` `hidemessages` can filter them.
-/// 1xxx: stream syntax; 2xxx: call arguments; 3xxx: scene semantics; 4xxx: I/O.
+/// 1xxx: stream syntax; 2xxx: call arguments; 3xxx: scene semantics; 4xxx: I/O;
+/// 5xxx: rendering.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Code(pub i32);
 
@@ -70,6 +71,14 @@ impl Code {
     pub const BAD_CONNECTION: Code = Code(3008);
     pub const IGNORED_COMMAND: Code = Code(3009);
     pub const IO: Code = Code(4001);
+    /// No camera with a screen under `.root`: the render has nothing to do.
+    pub const NOTHING_TO_RENDER: Code = Code(5001);
+    /// A view, layer or driver that cannot render as set up (broken chain, bad value).
+    pub const RENDER_SETUP: Code = Code(5002);
+    /// Something the scene asks for that this renderer does not do yet.
+    pub const RENDER_UNSUPPORTED: Code = Code(5003);
+    /// A render that failed while running (threads, driver writes).
+    pub const RENDER_FAILED: Code = Code(5004);
 }
 
 /// A position in a named source (a file path, `<stdin>`, `<buffer>`). Lines and columns

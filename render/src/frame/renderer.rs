@@ -100,9 +100,9 @@ impl Renderer {
         }
     }
 
-    fn say(&mut self, report: &dyn Report, level: Level, message: String) {
+    fn say(&mut self, report: &dyn Report, level: Level, code: Code, message: String) {
         if self.said.insert(message.clone()) {
-            report.report(Diagnostic::new(level, Code::NONE, message));
+            report.report(Diagnostic::new(level, code, message));
         }
     }
 
@@ -163,7 +163,7 @@ impl Renderer {
         self.instances.truncate(snap.instances.len());
         let commit = self.scene.commit();
         if commit.rejected > 0 {
-            self.say(report, Level::Warning, format!("{} instance(s) cannot be traced (singular or non-finite matrices, or empty geometry) and are skipped", commit.rejected));
+            self.say(report, Level::Warning, Code::RENDER_SETUP, format!("{} instance(s) cannot be traced (singular or non-finite matrices, or empty geometry) and are skipped", commit.rejected));
         }
         out.tlas = Some(commit.tlas);
     }
@@ -185,6 +185,7 @@ impl Renderer {
             self.say(
                 report,
                 Level::Warning,
+                Code::INVALID_GEOMETRY,
                 format!("{} \"{}\": {p}", g.ty.name(), g.handle),
             );
         }
@@ -192,6 +193,7 @@ impl Renderer {
             self.say(
                 report,
                 Level::Warning,
+                Code::RENDER_UNSUPPORTED,
                 format!(
                     "{} \"{}\": this geometry type is not rendered yet",
                     g.ty.name(),
@@ -321,7 +323,7 @@ impl Renderer {
         let mut warnings = Vec::new();
         let options = RenderOptions::decode(&snap.global, &mut |w| warnings.push(w));
         for w in warnings {
-            self.say(report, Level::Warning, w);
+            self.say(report, Level::Warning, Code::RENDER_SETUP, w);
         }
         self.update(snap, options.bvh_quality, report, &mut out);
         let progress = progress.filter(|_| options.progress);
@@ -336,13 +338,14 @@ impl Renderer {
                 Err(e) => warnings.push(e),
             }
             for w in warnings {
-                self.say(report, Level::Warning, w);
+                self.say(report, Level::Warning, Code::RENDER_SETUP, w);
             }
         }
         if snap.views.is_empty() {
             self.say(
                 report,
                 Level::Warning,
+                Code::NOTHING_TO_RENDER,
                 "the scene has no camera with a screen connected under .root: nothing to render"
                     .into(),
             );
@@ -356,6 +359,7 @@ impl Renderer {
                 self.say(
                     report,
                     Level::Error,
+                    Code::RENDER_FAILED,
                     format!("cannot start {} render threads: {e}", options.threads),
                 );
                 return out;
@@ -385,6 +389,7 @@ impl Renderer {
                     self.say(
                         report,
                         Level::Warning,
+                        Code::RENDER_UNSUPPORTED,
                         format!(
                             "output layer \"{}\" of {}: {why}; it renders black",
                             l.name, view.name
@@ -397,7 +402,7 @@ impl Renderer {
                     out.views_rendered += 1;
                     out.camera_rays += rays;
                 }
-                Err(e) => self.say(report, Level::Error, e),
+                Err(e) => self.say(report, Level::Error, Code::RENDER_FAILED, e),
             }
         }
         out
