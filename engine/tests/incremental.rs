@@ -278,20 +278,133 @@ fn check(e: &mut Engine) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// An engine where most nodes exist, so that edits have something to act on.
+fn seeded() -> Engine {
+    let mut e = Engine::new(Arc::new(Quiet));
+    for i in 0..NODES.len() {
+        nodal_nsi::CommandSink::command(&mut e, command(&Op::Create(i)).unwrap(), None);
+    }
+    for m in [3, 4] {
+        nodal_nsi::CommandSink::command(&mut e, command(&Op::Mesh(m, true)).unwrap(), None);
+    }
+    let root = Command::Connect {
+        from: "t0".into(),
+        from_attr: "".into(),
+        to: ".root".into(),
+        to_attr: "objects".into(),
+        args: vec![],
+    };
+    nodal_nsi::CommandSink::command(&mut e, root, None);
+    e.synchronize();
+    e
+}
+
+/// The handles an edit names.
+fn touched(c: &Command) -> Vec<NsiStr> {
+    match c {
+        Command::Create { handle, .. }
+        | Command::Delete { handle, .. }
+        | Command::SetAttribute { handle, .. }
+        | Command::SetAttributeAtTime { handle, .. }
+        | Command::DeleteAttribute { handle, .. } => vec![handle.clone()],
+        Command::Connect { from, to, .. } | Command::Disconnect { from, to, .. } => {
+            vec![from.clone(), to.clone()]
+        }
+        _ => vec![],
+    }
+}
+
+/// Everything an edit of `seeds` can reach: along connections from source to destination,
+/// and from a set to its members (a set's attributes apply to them).
+fn downstream(e: &mut Engine, seeds: &[NsiStr]) -> std::collections::HashSet<NsiStr> {
+    let edges: Vec<(NsiStr, NsiStr, NsiStr)> = e
+        .dump()
+        .into_iter()
+        .filter_map(|c| match c {
+            Command::Connect {
+                from, to, to_attr, ..
+            } => Some((from, to, to_attr)),
+            _ => None,
+        })
+        .collect();
+    let mut seen: std::collections::HashSet<NsiStr> = seeds.iter().cloned().collect();
+    let mut stack: Vec<NsiStr> = seeds.to_vec();
+    while let Some(n) = stack.pop() {
+        for (f, t, ta) in &edges {
+            let next = if *f == n {
+                Some(t)
+            } else if *t == n && ta == "members" {
+                Some(f)
+            } else {
+                None
+            };
+            if let Some(x) = next {
+                if seen.insert(x.clone()) {
+                    stack.push(x.clone());
+                }
+            }
+        }
+    }
+    seen
+}
+
+fn instance_map(
+    e: &Engine,
+) -> std::collections::HashMap<(Vec<NsiStr>, Vec<u32>), nodal_engine::InstanceView> {
+    e.instances()
+        .into_iter()
+        .map(|i| ((i.path.clone(), i.instance_indices.clone()), i))
+        .collect()
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// Locality: after one edit, every instance that appeared, vanished or changed has on
+    /// its path a node the edit can reach (or one that the edit deleted).
+    #[test]
+    fn an_edit_changes_only_what_it_reaches(setup in proptest::collection::vec(op(), 1..40), edits in proptest::collection::vec(op(), 1..20)) {
+        let mut e = seeded();
+        for op in &setup {
+            if let Some(c) = command(op) {
+                nodal_nsi::CommandSink::command(&mut e, c, None);
+            }
+        }
+        e.synchronize();
+        for op in &edits {
+            let Some(c) = command(op) else { continue };
+            let all = touched(&c).iter().any(|h| h == ".all");
+            if all || matches!(c, Command::Rename { .. }) || touched(&c).is_empty() {
+                // Wildcards and renames touch every handle they name; nothing to check.
+                nodal_nsi::CommandSink::command(&mut e, c, None);
+                e.synchronize();
+                continue;
+            }
+            let before_handles: std::collections::HashSet<NsiStr> = e.handles().into_iter().collect();
+            let mut reach = downstream(&mut e, &touched(&c));
+            let before = instance_map(&e);
+            nodal_nsi::CommandSink::command(&mut e, c.clone(), None);
+            e.synchronize();
+            let after_handles: std::collections::HashSet<NsiStr> = e.handles().into_iter().collect();
+            let gone: Vec<NsiStr> = before_handles.difference(&after_handles).cloned().collect();
+            reach.extend(downstream(&mut e, &touched(&c)));
+            reach.extend(gone.iter().cloned());
+            let after = instance_map(&e);
+            for (key, view) in before.iter().chain(after.iter()) {
+                let changed = before.get(key) != after.get(key);
+                if changed {
+                    prop_assert!(
+                        view.path.iter().any(|h| reach.contains(h)),
+                        "{c:?} changed instance {:?}, outside what it reaches {reach:?}", view.path
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn incremental_equals_scratch(ops in proptest::collection::vec(op(), 1..60)) {
-        let mut e = Engine::new(Arc::new(Quiet));
-        // Most nodes exist from the start so that edits have something to act on.
-        for i in 0..NODES.len() {
-            nodal_nsi::CommandSink::command(&mut e, command(&Op::Create(i)).unwrap(), None);
-        }
-        for m in [3, 4] {
-            nodal_nsi::CommandSink::command(&mut e, command(&Op::Mesh(m, true)).unwrap(), None);
-        }
-        nodal_nsi::CommandSink::command(&mut e, Command::Connect { from: "t0".into(), from_attr: "".into(), to: ".root".into(), to_attr: "objects".into(), args: vec![] }, None);
-        e.synchronize();
+        let mut e = seeded();
         for op in &ops {
             match command(op) {
                 Some(c) => nodal_nsi::CommandSink::command(&mut e, c, None),
