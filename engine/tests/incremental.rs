@@ -338,10 +338,10 @@ fn downstream(e: &mut Engine, seeds: &[NsiStr]) -> std::collections::HashSet<Nsi
             } else {
                 None
             };
-            if let Some(x) = next {
-                if seen.insert(x.clone()) {
-                    stack.push(x.clone());
-                }
+            if let Some(x) = next
+                && seen.insert(x.clone())
+            {
+                stack.push(x.clone());
             }
         }
     }

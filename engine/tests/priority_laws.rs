@@ -26,8 +26,11 @@ fn candidate(
     }
 }
 
-/// Levels of candidates: (depth, priority, connection, position, value).
-fn levels() -> impl Strategy<Value = Vec<Vec<(i32, bool, (u32, u64), i32)>>> {
+/// One definition: (priority, connection, position, value).
+type Def = (i32, bool, (u32, u64), i32);
+
+/// Path levels (index = depth) of definitions.
+fn levels() -> impl Strategy<Value = Vec<Vec<Def>>> {
     proptest::collection::vec(
         proptest::collection::vec(
             (-2..3i32, any::<bool>(), (0..3u32, 0..4u64), 0..100i32),
@@ -37,7 +40,7 @@ fn levels() -> impl Strategy<Value = Vec<Vec<(i32, bool, (u32, u64), i32)>>> {
     )
 }
 
-fn resolve(world: &mut World, levels: &[Vec<(i32, bool, (u32, u64), i32)>]) -> Arc<ResolvedSet> {
+fn resolve(world: &mut World, levels: &[Vec<Def>]) -> Arc<ResolvedSet> {
     let mut set = Arc::new(ResolvedSet::new());
     for (depth, level) in levels.iter().enumerate() {
         let cands: Vec<Candidate> = level
