@@ -73,6 +73,8 @@ pub struct RenderSnapshot {
     /// Sorted by id, then path.
     pub instances: Vec<InstanceRecord>,
     pub views: Vec<ViewRecord>,
+    /// Screens with output layers but no camera under `.root`: a broken chain to report.
+    pub unviewed_screens: Vec<NsiStr>,
     pub global: Arc<Attributes>,
 }
 
@@ -176,6 +178,21 @@ impl Engine {
                 }
             }
         }
+        let mut unviewed_screens = Vec::new();
+        let mut q = self.world.query::<(Entity, &crate::node::Node)>();
+        for (e, n) in q.iter(&self.world) {
+            let has_layers = !incoming(&self.world, e, Some(b"outputlayers")).is_empty();
+            let viewed = crate::connection::outgoing(&self.world, e, Some(b"screens"))
+                .iter()
+                .any(|l| {
+                    self.paths.is_reachable(l.to)
+                        && self.type_of(l.to).is_some_and(NodeType::is_camera)
+                });
+            if n.ty == NodeType::Screen && has_layers && !viewed {
+                unviewed_screens.push(n.handle.clone());
+            }
+        }
+        unviewed_screens.sort();
         instances.sort_by(|a, b| a.id.cmp(&b.id).then_with(|| a.path.cmp(&b.path)));
         views.sort_by(|a, b| {
             a.camera_path
@@ -187,6 +204,7 @@ impl Engine {
             geometries,
             instances,
             views,
+            unviewed_screens,
             global: Arc::new(
                 self.world
                     .get::<Attributes>(self.global)

@@ -153,3 +153,28 @@ Create "d" "outputdriver" Connect "d" "" "l" "outputdrivers"
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_screen_without_a_camera_under_root_is_listed_as_unviewed() {
+    let (mut e, _c) = engine(
+        r#"
+Create "cam" "perspectivecamera"
+Create "s" "screen" Connect "s" "" "cam" "screens"
+Create "l" "outputlayer" Connect "l" "" "s" "outputlayers"
+Create "lonely" "screen"
+"#,
+    );
+    let snap = e.snapshot();
+    assert!(snap.views.is_empty());
+    assert_eq!(snap.unviewed_screens, vec![nodal_nsi::NsiStr::from("s")]);
+    read_stream(
+        &br#"Connect "cam" "" ".root" "objects""#[..],
+        "edit",
+        &mut e,
+        &*_c,
+    );
+    e.synchronize();
+    let snap = e.snapshot();
+    assert_eq!(snap.views.len(), 1);
+    assert!(snap.unviewed_screens.is_empty());
+}

@@ -341,6 +341,16 @@ impl Renderer {
                 self.say(report, Level::Warning, Code::RENDER_SETUP, w);
             }
         }
+        for s in &snap.unviewed_screens {
+            self.say(
+                report,
+                Level::Warning,
+                Code::RENDER_SETUP,
+                format!(
+                    "screen \"{s}\" has output layers but no camera under .root; it is not rendered"
+                ),
+            );
+        }
         if snap.views.is_empty() {
             self.say(
                 report,
