@@ -13,8 +13,11 @@ fn mix(mut x: u32) -> u32 {
 }
 
 /// The per-pixel rotation of the sequence (Cranley–Patterson), decorrelating neighbours.
+/// The constant keeps pixel (0, 0) of seed 0 (frame 0) off `mix`'s fixed point
+/// `mix(0) = 0`: a zero rotation puts its first sample exactly on the frame's corner,
+/// where an edge lying on the frame's border is a tie.
 fn rotation(x: i32, y: i32, seed: u32) -> (f64, f64) {
-    let h = mix(mix(mix(x as u32) ^ y as u32) ^ seed);
+    let h = mix(mix(mix(x as u32 ^ 0x85eb_ca6b) ^ y as u32) ^ seed);
     let h2 = mix(h ^ 0x9e37_79b9);
     (
         f64::from(h) / 4_294_967_296.0,
@@ -58,6 +61,9 @@ mod tests {
             }
         }
         assert_ne!(pixel_sample(3, 4, 0, 1), pixel_sample(3, 4, 0, 2));
+        // Frame 0's first pixel is rotated like any other: no sample on its corner.
+        let first = pixel_sample(0, 0, 0, frame_seed(0.0, false));
+        assert!(first.x > 0.0 && first.y > 0.0, "{first}");
     }
 
     #[test]
