@@ -175,10 +175,10 @@ impl Renderer {
         report: &dyn Report,
         out: &mut FrameReport,
     ) -> Option<(u32, Arc<Prepared>)> {
-        if let Some(s) = self.geometries.get(&g.key) {
-            if s.revision == g.revision {
-                return Some((s.slot, s.prepared.clone()));
-            }
+        if let Some(s) = self.geometries.get(&g.key)
+            && s.revision == g.revision
+        {
+            return Some((s.slot, s.prepared.clone()));
         }
         let (prepared, problems) = prepare(&g.decl, &g.attributes);
         for p in problems {
@@ -290,10 +290,10 @@ impl Renderer {
         if let Some(info) = info {
             let p = &info.prepared;
             let tri = hit.triangle as usize;
-            if let Some(nv) = p.n.as_ref().and_then(|v| v.view(&p.mesh)) {
-                if let Some(sn) = shading_normal(&nv, &p.mesh, tri, hit.u, hit.v) {
-                    n = (info.normal * sn.as_dvec3()).normalize_or_zero();
-                }
+            if let Some(nv) = p.n.as_ref().and_then(|v| v.view(&p.mesh))
+                && let Some(sn) = shading_normal(&nv, &p.mesh, tri, hit.u, hit.v)
+            {
+                n = (info.normal * sn.as_dvec3()).normalize_or_zero();
             }
             if let Some(sv) = p.st.as_ref().and_then(|v| v.view(&p.mesh)) {
                 sv.eval(&p.mesh, tri, hit.u, hit.v, &mut st);
@@ -526,10 +526,10 @@ impl Renderer {
                     let Ok(mut d) = d.lock() else { continue };
                     let own: Vec<crate::film::PixelData> =
                         d.layers.iter().map(|&li| data[li].1.clone()).collect();
-                    if let Err(e) = d.driver.write(rect, &own) {
-                        if let Ok(mut errs) = errors.lock() {
-                            errs.push(format!("{name}: outputdriver \"{}\": {e:?}", d.handle));
-                        }
+                    if let Err(e) = d.driver.write(rect, &own)
+                        && let Ok(mut errs) = errors.lock()
+                    {
+                        errs.push(format!("{name}: outputdriver \"{}\": {e:?}", d.handle));
                     }
                 }
                 let k = done.fetch_add(1, Ordering::Relaxed) + 1;
