@@ -1,21 +1,22 @@
 //! The bottom-level acceleration structure: one per geometry, shared by its instances.
 
-use super::bvh::{Bvh4, empty_box};
+use super::bvh::{Bvh4, LEAF_SIZE, MAX_PRIMS, NO_PRIM, empty_box};
 use super::quality::BuildQuality;
 use super::ray::LocalRay;
-use super::triangle::TriHit;
+use super::traverse::{Any, Closest};
+use super::triangle::{Hits4, Packet, TriHit};
 use crate::mesh::TriMesh;
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
-/// A BVH over a triangle mesh in object space, with the triangles' vertices stored in
-/// leaf order (no indirection while tracing).
+/// A BVH over a triangle mesh in object space, with each leaf's triangles stored as one
+/// packet of four (no indirection while tracing, one SIMD test per leaf).
 #[derive(Clone, Debug)]
 pub struct Blas {
     bvh: Bvh4,
-    /// Vertices of the triangle in each leaf slot (`bvh.order[slot]`).
-    verts: Vec<[Vec3A; 3]>,
+    /// Leaf slots `4i..4i + 4` (`bvh.order`) are the lanes of packet `i`.
+    packets: Vec<Packet>,
     /// The triangles as given, for refits.
     triangles: Vec<[u32; 3]>,
     point_count: usize,
@@ -86,6 +87,26 @@ fn tri_box(v: &[Vec3A; 3]) -> Aabb {
     }
 }
 
+/// Packets for the slots of `order`, lanes from `tri(id)`; padding and `None` stay NaN.
+fn packets(order: &[u32], tri: impl Fn(u32) -> Option<[Vec3A; 3]> + Sync) -> Vec<Packet> {
+    order
+        .par_chunks(LEAF_SIZE)
+        .map(|ids| {
+            let mut p = Packet::default();
+            for (lane, &id) in ids.iter().enumerate() {
+                if let Some(v) = (id != NO_PRIM).then(|| tri(id)).flatten() {
+                    p.set(lane, v);
+                }
+            }
+            p
+        })
+        .collect()
+}
+
+fn slot_box(packets: &[Packet], slot: usize) -> Aabb {
+    tri_box(&packets[slot / LEAF_SIZE].get(slot % LEAF_SIZE))
+}
+
 impl Blas {
     /// Builds over `triangles` (point indices into `positions`, xyz triples). Triangles
     /// with an index out of range, a non-finite point or no area are left out and
@@ -97,7 +118,8 @@ impl Blas {
             .enumerate()
             .filter_map(|(i, &t)| fetch(positions, point_count, t).map(|v| (tri_box(&v), i as u32)))
             .collect();
-        let (boxes, ids): (Vec<Aabb>, Vec<u32>) = valid.into_iter().unzip();
+        // Past what a leaf reference addresses, triangles are left out (counted).
+        let (boxes, ids): (Vec<Aabb>, Vec<u32>) = valid.into_iter().take(MAX_PRIMS).unzip();
         let mut excluded = Vec::new();
         if ids.len() != triangles.len() {
             let mut k = 0;
@@ -111,17 +133,13 @@ impl Blas {
         }
         let mut bvh = Bvh4::build(&boxes, &ids, quality);
         drop(boxes);
-        let verts: Vec<[Vec3A; 3]> = bvh
-            .order
-            .par_iter()
-            .map(|&t| {
-                fetch(positions, point_count, triangles[t as usize]).unwrap_or([Vec3A::NAN; 3])
-            })
-            .collect();
-        bvh.refit(|slot, _| tri_box(&verts[slot]));
+        let packets = packets(&bvh.order, |t| {
+            fetch(positions, point_count, triangles[t as usize])
+        });
+        bvh.refit(|slot, _| slot_box(&packets, slot));
         Blas {
             bvh,
-            verts,
+            packets,
             triangles: triangles.to_vec(),
             point_count,
             quality,
@@ -152,24 +170,16 @@ impl Blas {
             *self = Blas::build(positions, &triangles, self.quality);
             return Ok(Refit::Rebuilt);
         }
-        let (point_count, triangles) = (self.point_count, &self.triangles);
-        self.bvh
-            .order
-            .par_iter()
-            .zip(self.verts.par_iter_mut())
-            .for_each(|(&t, v)| {
-                let tri = triangles[t as usize];
-                let p = |i: u32| {
-                    let i = i as usize * 3;
-                    Vec3A::new(positions[i], positions[i + 1], positions[i + 2])
-                };
-                // Indices were checked at build; a point may have become NaN, or the
-                // triangle flat, which `tri_box` turns into a box no ray hits.
-                debug_assert!((tri.iter().max().copied().unwrap_or(0) as usize) < point_count);
-                *v = [p(tri[0]), p(tri[1]), p(tri[2])];
-            });
-        let verts = &self.verts;
-        self.bvh.refit(|slot, _| tri_box(&verts[slot]));
+        let triangles = &self.triangles;
+        // Indices were checked at build; a point may have become NaN, or a triangle flat,
+        // which `slot_box` turns into a box no ray hits.
+        self.packets = packets(&self.bvh.order, |t| {
+            let tri = triangles[t as usize];
+            let p = |i: u32| Vec3A::from_slice(&positions[i as usize * 3..]);
+            Some([p(tri[0]), p(tri[1]), p(tri[2])])
+        });
+        let packets = &self.packets;
+        self.bvh.refit(|slot, _| slot_box(packets, slot));
         Ok(Refit::Refitted)
     }
 
@@ -207,39 +217,75 @@ impl Blas {
         self.bvh.order[slot as usize]
     }
 
-    pub(crate) fn slot_vertices(&self, slot: u32) -> &[Vec3A; 3] {
-        &self.verts[slot as usize]
+    pub(crate) fn slot_vertices(&self, slot: u32) -> [Vec3A; 3] {
+        self.packets[slot as usize / LEAF_SIZE].get(slot as usize % LEAF_SIZE)
     }
 
-    /// Leaf slots, for the brute-force reference.
-    pub(crate) fn slots(&self) -> u32 {
-        self.verts.len() as u32
+    /// Every slot's hits, for the brute-force reference: (first slot, hits) per packet.
+    pub(crate) fn all_hits(&self, r: &LocalRay, tmax: f32) -> impl Iterator<Item = (u32, Hits4)> {
+        self.packets
+            .iter()
+            .enumerate()
+            .map(move |(i, p)| ((i * LEAF_SIZE) as u32, r.tri.intersect(p, r.tmin, tmax)))
     }
 
     /// The closest hit before `tmax`, lowering `tmax` to it: (leaf slot, hit).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn intersect(&self, r: &LocalRay, tmax: &mut f32) -> Option<(u32, TriHit)> {
-        let mut best = None;
-        self.bvh.closest(&r.boxes, tmax, |first, count, tmax| {
-            for slot in first..first + count {
-                if let Some(h) = r.tri.intersect(&self.verts[slot as usize], r.tmin, *tmax) {
-                    *tmax = h.t;
-                    best = Some((slot, h));
-                }
-            }
-        });
-        best
+        let mut v = Nearest {
+            packets: &self.packets,
+            ray: r,
+            best: None,
+        };
+        self.bvh.closest(&r.boxes, tmax, &mut v);
+        v.best
     }
 
     /// Whether any triangle is hit before `tmax`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn occluded(&self, r: &LocalRay, tmax: f32) -> bool {
-        self.bvh.any(&r.boxes, tmax, |first, count| {
-            (first..first + count).any(|slot| {
-                r.tri
-                    .intersect(&self.verts[slot as usize], r.tmin, tmax)
-                    .is_some()
-            })
-        })
+        self.bvh.any(
+            &r.boxes,
+            tmax,
+            &mut Blocked {
+                packets: &self.packets,
+                ray: r,
+            },
+        )
+    }
+}
+
+/// Closest-hit leaf test: one packet per leaf.
+struct Nearest<'a> {
+    packets: &'a [Packet],
+    ray: &'a LocalRay,
+    best: Option<(u32, TriHit)>,
+}
+
+impl Closest for Nearest<'_> {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, _: u32, tmax: &mut f32) {
+        let Some(p) = self.packets.get(first as usize / LEAF_SIZE) else {
+            return;
+        };
+        let h = self.ray.tri.intersect(p, self.ray.tmin, *tmax);
+        if let Some(l) = h.nearest() {
+            *tmax = h.t[l];
+            self.best = Some((first + l as u32, h.lane(l)));
+        }
+    }
+}
+
+struct Blocked<'a> {
+    packets: &'a [Packet],
+    ray: &'a LocalRay,
+}
+
+impl Any for Blocked<'_> {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, _: u32, tmax: f32) -> bool {
+        self.packets
+            .get(first as usize / LEAF_SIZE)
+            .is_some_and(|p| self.ray.tri.intersect(p, self.ray.tmin, tmax).mask != 0)
     }
 }

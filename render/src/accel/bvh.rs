@@ -10,56 +10,58 @@ use obvhs::bvh2::leaf_collapser::collapse;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::ploc::PlocBuilder;
 
-/// Marks an unused lane.
+/// A child reference: an inner node's index, or a leaf (`LEAF` set) of up to 4 slots
+/// starting at a multiple of 4 (a BLAS keeps each leaf's triangles in one packet): its
+/// first slot / 4 in bits 2..31 and its slot count − 1 in bits 0..2.
+pub(crate) const LEAF: u32 = 1 << 31;
+/// An unused lane (its box is empty, so no ray reaches it).
 pub(crate) const NO_CHILD: u32 = u32::MAX;
+/// Padding in `Bvh4::order` after a leaf of fewer than 4 slots.
+pub(crate) const NO_PRIM: u32 = u32::MAX;
+/// Primitives a BVH can hold (leaf references address 2^29 packets of 4): beyond, the
+/// rest are left out.
+pub(crate) const MAX_PRIMS: usize = 1 << 28;
+/// Slots one leaf holds: the width of a triangle packet.
+pub(crate) const LEAF_SIZE: usize = 4;
+
+fn leaf_ref(first: usize, count: usize) -> u32 {
+    LEAF | ((first / LEAF_SIZE) as u32) << 2 | (count as u32 - 1)
+}
+
+/// (first slot, count) of a leaf reference.
+#[inline(always)]
+pub(crate) fn leaf_range(r: u32) -> (u32, u32) {
+    (((r & !LEAF) >> 2) * LEAF_SIZE as u32, (r & 3) + 1)
+}
 
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(crate) struct Node4 {
-    /// min x, max x, min y, max y, min z, max z; lane `i` is child `i`. Unused lanes hold
-    /// an empty (inverted, infinite) box that no ray hits.
-    pub b: [Vec4; 6],
-    /// Inner child: its node index. Leaf: its first slot in `Bvh4::order`.
+    /// `b[axis][0]` the minima, `b[axis][1]` the maxima; lane `i` is child `i`. Unused
+    /// lanes hold an empty (inverted, infinite) box that no ray hits.
+    pub b: [[Vec4; 2]; 3],
     pub child: [u32; 4],
-    /// 0 for an inner child or an unused lane, else the number of slots in the leaf.
-    pub count: [u32; 4],
 }
 
 impl Node4 {
     const EMPTY: Node4 = Node4 {
-        b: [
-            Vec4::INFINITY,
-            Vec4::NEG_INFINITY,
-            Vec4::INFINITY,
-            Vec4::NEG_INFINITY,
-            Vec4::INFINITY,
-            Vec4::NEG_INFINITY,
-        ],
+        b: [[Vec4::INFINITY, Vec4::NEG_INFINITY]; 3],
         child: [NO_CHILD; 4],
-        count: [0; 4],
     };
 
     fn set_lane(&mut self, lane: usize, b: &Aabb) {
-        self.b[0][lane] = b.min.x;
-        self.b[1][lane] = b.max.x;
-        self.b[2][lane] = b.min.y;
-        self.b[3][lane] = b.max.y;
-        self.b[4][lane] = b.min.z;
-        self.b[5][lane] = b.max.z;
+        for axis in 0..3 {
+            self.b[axis][0][lane] = b.min[axis];
+            self.b[axis][1][lane] = b.max[axis];
+        }
     }
 
     fn bounds(&self) -> Aabb {
+        let lo = |a: usize| self.b[a][0].min_element();
+        let hi = |a: usize| self.b[a][1].max_element();
         Aabb {
-            min: Vec3A::new(
-                self.b[0].min_element(),
-                self.b[2].min_element(),
-                self.b[4].min_element(),
-            ),
-            max: Vec3A::new(
-                self.b[1].max_element(),
-                self.b[3].max_element(),
-                self.b[5].max_element(),
-            ),
+            min: Vec3A::new(lo(0), lo(1), lo(2)),
+            max: Vec3A::new(hi(0), hi(1), hi(2)),
         }
     }
 }
@@ -103,8 +105,11 @@ pub(crate) fn pad(b: Aabb) -> Aabb {
 
 impl Bvh4 {
     /// Builds over `boxes`, where `boxes[i]` bounds primitive `ids[i]`; every box must be
-    /// finite and non-empty. Runs in the current rayon pool.
+    /// finite and non-empty. Only the first `MAX_PRIMS` are used. Runs in the current
+    /// rayon pool.
     pub(crate) fn build(boxes: &[Aabb], ids: &[u32], quality: BuildQuality) -> Bvh4 {
+        let n = boxes.len().min(ids.len()).min(MAX_PRIMS);
+        let (boxes, ids) = (&boxes[..n], &ids[..n]);
         if boxes.is_empty() {
             return Bvh4::default();
         }
@@ -128,30 +133,40 @@ impl Bvh4 {
         );
         let mut bvh = Bvh4::from_bvh2(&bvh2);
         for slot in &mut bvh.order {
-            *slot = ids[*slot as usize];
+            if *slot != NO_PRIM {
+                *slot = ids[*slot as usize];
+            }
         }
         bvh
     }
 
     /// Collapses a BVH2: each node takes its two children, then repeatedly opens the
     /// inner child of largest surface area until it has four (the usual SAH-greedy
-    /// collapse). Boxes are left for `refit` to fill.
+    /// collapse). Leaves get their primitives copied to `order` in traversal order, each
+    /// leaf at a multiple of 4. Boxes are left for `refit` to fill.
     fn from_bvh2(b2: &Bvh2) -> Bvh4 {
         let mut out = Bvh4 {
             nodes: vec![Node4::EMPTY],
-            order: b2.primitive_indices.clone(),
+            order: Vec::with_capacity(b2.primitive_indices.len() * 2),
             stack_size: 1,
         };
         let Some(root) = b2.nodes.first() else {
             return Bvh4::default();
         };
+        let prims = |n: &obvhs::bvh2::node::Bvh2Node| {
+            let first = n.first_index as usize;
+            b2.primitive_indices
+                .get(first..first + n.prim_count as usize)
+                .unwrap_or(&[])
+        };
+        let mut depth = 1usize;
+        let mut todo = Vec::new();
         if root.is_leaf() {
-            out.nodes[0].child[0] = root.first_index;
-            out.nodes[0].count[0] = root.prim_count;
-            return out;
+            let r = out.leaf(prims(root), 1, &mut depth);
+            out.nodes[0].child[0] = r;
+        } else {
+            todo.push((0u32, 0u32, 1usize));
         }
-        let mut depth = 0usize;
-        let mut todo = vec![(0u32, 0u32, 1usize)];
         while let Some((n2, n4, d)) = todo.pop() {
             depth = depth.max(d);
             let first = b2.nodes[n2 as usize].first_index;
@@ -172,19 +187,38 @@ impl Bvh4 {
             }
             for (lane, &k) in kids.iter().enumerate().take(len) {
                 let c = &b2.nodes[k as usize];
-                if c.is_leaf() {
-                    out.nodes[n4 as usize].child[lane] = c.first_index;
-                    out.nodes[n4 as usize].count[lane] = c.prim_count;
+                let r = if c.is_leaf() {
+                    out.leaf(prims(c), d + 1, &mut depth)
                 } else {
                     let id = out.nodes.len() as u32;
                     out.nodes.push(Node4::EMPTY);
-                    out.nodes[n4 as usize].child[lane] = id;
                     todo.push((k, id, d + 1));
-                }
+                    id
+                };
+                out.nodes[n4 as usize].child[lane] = r;
             }
         }
         out.stack_size = 3 * depth + 1;
         out
+    }
+
+    /// A reference to `prims`, appended to `order`: one leaf, or (past `LEAF_SIZE`, which
+    /// our build parameters never produce) a subtree of leaves.
+    fn leaf(&mut self, prims: &[u32], d: usize, depth: &mut usize) -> u32 {
+        if prims.len() <= LEAF_SIZE {
+            let first = self.order.len();
+            self.order.extend_from_slice(prims);
+            self.order.resize(first + LEAF_SIZE, NO_PRIM);
+            return leaf_ref(first, prims.len().max(1));
+        }
+        let id = self.nodes.len();
+        self.nodes.push(Node4::EMPTY);
+        *depth = (*depth).max(d + 1);
+        for (lane, part) in prims.chunks(prims.len().div_ceil(4)).enumerate() {
+            let r = self.leaf(part, d + 1, depth);
+            self.nodes[id].child[lane] = r;
+        }
+        id as u32
     }
 
     /// Recomputes every box bottom-up from the boxes of the slots (`slot_box(slot, id)`,
@@ -193,9 +227,12 @@ impl Bvh4 {
         let order = &self.order;
         for i in (0..self.nodes.len()).rev() {
             for lane in 0..4 {
-                let (child, count) = (self.nodes[i].child[lane], self.nodes[i].count[lane]);
-                let b = if count > 0 {
-                    let first = child as usize;
+                let child = self.nodes[i].child[lane];
+                let b = if child == NO_CHILD {
+                    empty_box()
+                } else if child & LEAF != 0 {
+                    let (first, count) = leaf_range(child);
+                    let first = first as usize;
                     let mut b = empty_box();
                     let ids = order.get(first..first + count as usize).unwrap_or(&[]);
                     for (k, &id) in ids.iter().enumerate() {
@@ -206,10 +243,8 @@ impl Bvh4 {
                         };
                     }
                     pad(b)
-                } else if child != NO_CHILD {
-                    self.nodes[child as usize].bounds()
                 } else {
-                    empty_box()
+                    self.nodes[child as usize].bounds()
                 };
                 self.nodes[i].set_lane(lane, &b);
             }
@@ -240,26 +275,38 @@ mod tests {
 
     /// Every slot is reached exactly once, every child after its parent, and each box
     /// holds its children.
-    fn check(bvh: &Bvh4, n: usize) {
+    fn check(bvh: &Bvh4, n: usize, ids: &[u32]) {
         let mut seen = vec![0u32; bvh.order.len()];
         for (i, node) in bvh.nodes.iter().enumerate() {
             for lane in 0..4 {
-                let (c, k) = (node.child[lane], node.count[lane]);
-                if k > 0 {
-                    for s in c..c + k {
+                let c = node.child[lane];
+                if c == NO_CHILD {
+                    continue;
+                }
+                if c & LEAF != 0 {
+                    let (first, count) = leaf_range(c);
+                    for s in first..first + count {
                         seen[s as usize] += 1;
                     }
-                } else if c != NO_CHILD {
+                } else {
                     assert!(c as usize > i);
                     let inner = bvh.nodes[c as usize].bounds();
-                    assert!(inner.min.x >= node.b[0][lane] && inner.max.x <= node.b[1][lane]);
+                    assert!(inner.min.x >= node.b[0][0][lane] && inner.max.x <= node.b[0][1][lane]);
                 }
             }
         }
-        assert!(seen.iter().all(|&s| s == 1));
-        let mut ids = bvh.order.clone();
-        ids.sort_unstable();
-        assert_eq!(ids, (0..n as u32).map(|i| 3 * i + 1).collect::<Vec<_>>());
+        for (s, &id) in seen.iter().zip(&bvh.order) {
+            assert_eq!(*s, (id != NO_PRIM) as u32);
+        }
+        let mut sorted: Vec<u32> = bvh
+            .order
+            .iter()
+            .copied()
+            .filter(|&i| i != NO_PRIM)
+            .collect();
+        sorted.sort_unstable();
+        assert_eq!(sorted.len(), n);
+        assert_eq!(sorted, ids);
     }
 
     #[test]
@@ -270,12 +317,30 @@ mod tests {
                 let ids: Vec<u32> = (0..n as u32).map(|i| 3 * i + 1).collect();
                 let mut bvh = Bvh4::build(&boxes, &ids, q);
                 bvh.refit(|_, id| boxes[(id as usize - 1) / 3]);
-                check(&bvh, n);
+                check(&bvh, n, &ids);
                 let b = bvh.bounds();
                 assert!(b.min.x < 0.0 && b.max.x > n as f32 - 0.5);
             }
         }
         assert!(Bvh4::build(&[], &[], BuildQuality::Fast).nodes.is_empty());
+    }
+
+    #[test]
+    fn oversized_leaves_become_subtrees() {
+        let mut bvh = Bvh4 {
+            nodes: vec![Node4::EMPTY],
+            order: Vec::new(),
+            stack_size: 1,
+        };
+        let mut depth = 1;
+        let prims: Vec<u32> = (0..40).collect();
+        let r = bvh.leaf(&prims, 1, &mut depth);
+        bvh.nodes[0].child[0] = r;
+        let boxes = unit_boxes(40);
+        bvh.refit(|_, id| boxes[id as usize]);
+        check(&bvh, 40, &prims);
+        assert_eq!(leaf_range(leaf_ref(12344, 4)), (12344, 4));
+        assert_eq!(bvh.order.len() % LEAF_SIZE, 0);
     }
 
     #[test]

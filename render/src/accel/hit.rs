@@ -37,11 +37,6 @@ pub struct Hit {
 const F32_SLACK: f64 = 1.0 / (1u64 << 18) as f64;
 const F64_SLACK: f64 = 1.0 / (1u64 << 48) as f64;
 
-fn inf_norm(m: &glam::DMat3) -> f64 {
-    let r = |i: usize| m.row(i).abs().element_sum();
-    r(0).max(r(1)).max(r(2))
-}
-
 impl Hit {
     pub(crate) fn new(instance: u32, p: &Placed, slot: u32, h: TriHit) -> Hit {
         let v: [DVec3; 3] = p.blas.slot_vertices(slot).map(Vec3A::as_dvec3);
@@ -63,9 +58,8 @@ impl Hit {
             .max((v[2] - v[1]).abs())
             .max_element();
         let coord = p_object.abs().max_element();
-        let round_trip = inf_norm(&p.to_object.matrix3)
-            * (p_world.abs().max_element() + p.to_world.translation.abs().max_element())
-            + p.to_object.translation.abs().max_element();
+        let round_trip =
+            p.round_trip[0] * (p_world.abs().max_element() + p.round_trip[1]) + p.round_trip[2];
         let eps = (coord + edge) * F32_SLACK + (round_trip + coord) * F64_SLACK;
         Hit {
             instance,

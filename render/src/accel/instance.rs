@@ -49,6 +49,15 @@ pub(crate) struct Placed {
     pub normal_to_world: DMat3,
     /// World bounds, in f32 rounded outward and widened by `TLAS_MARGIN`.
     pub world_box: Aabb,
+    /// For the error of a world point's trip back to object space (`Hit::new`): the
+    /// ∞-norm of the inverse's linear part, then the largest translation of the matrix
+    /// and of its inverse.
+    pub round_trip: [f64; 3],
+}
+
+fn inf_norm(m: &glam::DMat3) -> f64 {
+    let r = |i: usize| m.row(i).abs().element_sum();
+    r(0).max(r(1)).max(r(2))
 }
 
 fn down(x: f64) -> f32 {
@@ -108,6 +117,11 @@ impl Placed {
             to_world,
             to_object,
             normal_to_world: to_object.matrix3.transpose(),
+            round_trip: [
+                inf_norm(&to_object.matrix3),
+                to_world.translation.abs().max_element(),
+                to_object.translation.abs().max_element(),
+            ],
             world_box: if world_box.min.is_nan() || world_box.max.is_nan() {
                 empty_box()
             } else {

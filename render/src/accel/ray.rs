@@ -41,21 +41,23 @@ pub(crate) struct LocalRay {
     pub tmin: f32,
 }
 
-impl LocalRay {
-    /// `None` for a ray no test can handle: a non-finite or huge origin, a zero or
-    /// non-finite direction, a NaN `tmin`.
-    pub(crate) fn new(org: Vec3A, dir: Vec3A, tmin: f32) -> Option<LocalRay> {
-        LocalRay::with_margin(org, dir, tmin, 0.0)
-    }
+/// Whether the f32 tests can handle a ray: a finite origin of sane size, a finite
+/// non-zero direction, a `tmin` that is a number.
+#[inline]
+pub(crate) fn usable(org: Vec3A, dir: Vec3A, tmin: f32) -> bool {
+    org.is_finite()
+        && org.abs().max_element() < MAX_COORD
+        && dir.is_finite()
+        && dir.abs().max_element() > 0.0
+        && !tmin.is_nan()
+}
 
-    pub(crate) fn with_margin(org: Vec3A, dir: Vec3A, tmin: f32, margin: f32) -> Option<LocalRay> {
-        let usable = org.is_finite()
-            && org.abs().max_element() < MAX_COORD
-            && dir.is_finite()
-            && dir.abs().max_element() > 0.0
-            && !tmin.is_nan();
-        usable.then(|| LocalRay {
-            boxes: BoxRay::with_margin(org, dir, tmin, margin),
+impl LocalRay {
+    /// `None` for a ray that is not `usable`.
+    #[inline]
+    pub(crate) fn new(org: Vec3A, dir: Vec3A, tmin: f32) -> Option<LocalRay> {
+        usable(org, dir, tmin).then(|| LocalRay {
+            boxes: BoxRay::with_margin(org, dir, tmin, 0.0),
             tri: TriRay::new(org, dir),
             tmin,
         })

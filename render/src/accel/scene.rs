@@ -5,7 +5,8 @@ use super::bvh::{Bvh4, empty_box};
 use super::hit::Hit;
 use super::instance::{Instance, Placed, Rejection, TLAS_MARGIN};
 use super::quality::BuildQuality;
-use super::ray::{LocalRay, Ray};
+use super::ray::{Ray, usable};
+use super::traverse::{Any, BoxRay, Closest};
 use super::triangle::TriHit;
 use obvhs::aabb::Aabb;
 use std::sync::Arc;
@@ -239,30 +240,17 @@ impl Scene {
 
     /// The closest hit of `ray` among the instances `visible(id)` accepts (per-instance
     /// visibility by ray type, say).
-    pub fn intersect_filtered(
-        &self,
-        ray: &Ray,
-        mut visible: impl FnMut(u32) -> bool,
-    ) -> Option<Hit> {
-        let (world, mut tmax) = world_ray(ray)?;
-        let mut best: Option<(u32, u32, TriHit)> = None;
-        self.tlas
-            .closest(&world.boxes, &mut tmax, |first, count, tmax| {
-                for slot in first..first + count {
-                    let id = self.tlas.order[slot as usize];
-                    let Some(p) = self.live(id) else { continue };
-                    if !visible(id) {
-                        continue;
-                    }
-                    let Some(local) = p.local_ray(ray, world.tmin) else {
-                        continue;
-                    };
-                    if let Some((s, h)) = p.blas.intersect(&local, tmax) {
-                        best = Some((id, s, h));
-                    }
-                }
-            });
-        let (id, slot, h) = best?;
+    pub fn intersect_filtered(&self, ray: &Ray, visible: impl FnMut(u32) -> bool) -> Option<Hit> {
+        let (world, tmin, mut tmax) = world_ray(ray)?;
+        let mut v = Nearest {
+            scene: self,
+            ray,
+            tmin,
+            visible,
+            best: None,
+        };
+        self.tlas.closest(&world, &mut tmax, &mut v);
+        let (id, slot, h) = v.best?;
         Some(Hit::new(id, self.live(id)?, slot, h))
     }
 
@@ -271,43 +259,93 @@ impl Scene {
         self.occluded_filtered(ray, |_| true)
     }
 
-    pub fn occluded_filtered(&self, ray: &Ray, mut visible: impl FnMut(u32) -> bool) -> bool {
-        let Some((world, tmax)) = world_ray(ray) else {
+    pub fn occluded_filtered(&self, ray: &Ray, visible: impl FnMut(u32) -> bool) -> bool {
+        let Some((world, tmin, tmax)) = world_ray(ray) else {
             return false;
         };
-        self.tlas.any(&world.boxes, tmax, |first, count| {
-            (first..first + count).any(|slot| {
-                let id = self.tlas.order[slot as usize];
-                let Some(p) = self.live(id) else { return false };
-                visible(id)
-                    && p.local_ray(ray, world.tmin)
-                        .is_some_and(|local| p.blas.occluded(&local, tmax))
-            })
-        })
+        let mut v = Blocked {
+            scene: self,
+            ray,
+            tmin,
+            visible,
+        };
+        self.tlas.any(&world, tmax, &mut v)
     }
 
     /// Every hit of `ray`, testing every triangle of every instance without the BVHs:
     /// the reference the tests hold traversal to, and a debugging aid. Slow.
     pub fn all_hits(&self, ray: &Ray) -> Vec<Hit> {
         let mut out = Vec::new();
-        let Some((world, tmax)) = world_ray(ray) else {
+        let Some((_, tmin, tmax)) = world_ray(ray) else {
             return out;
         };
         for id in 0..self.placed.len() as u32 {
             let Some(p) = self.live(id) else { continue };
-            let Some(local) = p.local_ray(ray, world.tmin) else {
+            let Some(local) = p.local_ray(ray, tmin) else {
                 continue;
             };
-            for slot in 0..p.blas.slots() {
-                if let Some(h) = local
-                    .tri
-                    .intersect(p.blas.slot_vertices(slot), local.tmin, tmax)
-                {
-                    out.push(Hit::new(id, p, slot, h));
+            for (first, h) in p.blas.all_hits(&local, tmax) {
+                let mut m = h.mask;
+                while m != 0 {
+                    let l = m.trailing_zeros();
+                    m &= m - 1;
+                    out.push(Hit::new(id, p, first + l, h.lane(l as usize)));
                 }
             }
         }
         out
+    }
+}
+
+/// Closest-hit TLAS leaf: each instance's BLAS, in its object space.
+struct Nearest<'a, F> {
+    scene: &'a Scene,
+    ray: &'a Ray,
+    tmin: f32,
+    visible: F,
+    best: Option<(u32, u32, TriHit)>,
+}
+
+impl<F: FnMut(u32) -> bool> Closest for Nearest<'_, F> {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, tmax: &mut f32) {
+        for slot in first..first + count {
+            let id = self.scene.tlas.order[slot as usize];
+            let Some(p) = self.scene.live(id) else {
+                continue;
+            };
+            if !(self.visible)(id) {
+                continue;
+            }
+            let Some(local) = p.local_ray(self.ray, self.tmin) else {
+                continue;
+            };
+            if let Some((s, h)) = p.blas.intersect(&local, tmax) {
+                self.best = Some((id, s, h));
+            }
+        }
+    }
+}
+
+struct Blocked<'a, F> {
+    scene: &'a Scene,
+    ray: &'a Ray,
+    tmin: f32,
+    visible: F,
+}
+
+impl<F: FnMut(u32) -> bool> Any for Blocked<'_, F> {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, tmax: f32) -> bool {
+        (first..first + count).any(|slot| {
+            let id = self.scene.tlas.order[slot as usize];
+            let Some(p) = self.scene.live(id) else {
+                return false;
+            };
+            (self.visible)(id)
+                && p.local_ray(self.ray, self.tmin)
+                    .is_some_and(|local| p.blas.occluded(&local, tmax))
+        })
     }
 }
 
@@ -319,11 +357,14 @@ fn world_box(placed: &[Option<Result<Placed, Rejection>>], id: u32) -> Aabb {
 }
 
 /// The ray in f32 world space for the TLAS, its box test widened for the rounding of the
-/// origin, and its `tmax` in f32.
-fn world_ray(ray: &Ray) -> Option<(LocalRay, f32)> {
-    let org = ray.origin.as_vec3a();
+/// origin, and its `tmin`, `tmax` in f32.
+#[inline]
+fn world_ray(ray: &Ray) -> Option<(BoxRay, f32, f32)> {
+    let (org, dir) = (ray.origin.as_vec3a(), ray.dir.as_vec3a());
+    let (tmin, tmax) = (ray.tmin as f32, ray.tmax as f32);
+    if !(usable(org, dir, tmin) && tmax > tmin && ray.origin.is_finite() && ray.dir.is_finite()) {
+        return None;
+    }
     let margin = org.abs().max_element() * 0.5 * TLAS_MARGIN;
-    let local = LocalRay::with_margin(org, ray.dir.as_vec3a(), ray.tmin as f32, margin)?;
-    let tmax = ray.tmax as f32;
-    (tmax > local.tmin && ray.origin.is_finite() && ray.dir.is_finite()).then_some((local, tmax))
+    Some((BoxRay::with_margin(org, dir, tmin, margin), tmin, tmax))
 }

@@ -7,8 +7,12 @@
 //! exactly in the plane of a box face, and since every leaf box is padded one ulp beyond
 //! its primitives (`bvh::pad`), no primitive touches such a plane: hit or miss, that box
 //! holds nothing the ray can hit.
+//!
+//! Children hit are ordered by entry distance with a branch-free sorting network over
+//! 64-bit keys (distance bits above, child reference below), which measured faster than
+//! branchy insertion: the hit masks are too irregular to predict.
 
-use super::bvh::{Bvh4, Node4};
+use super::bvh::{Bvh4, LEAF, Node4, leaf_range};
 use glam::{Vec3A, Vec4};
 
 const GAMMA3: f32 = 3.0 * (f32::EPSILON / 2.0) / (1.0 - 3.0 * (f32::EPSILON / 2.0));
@@ -20,6 +24,9 @@ const ROBUST: f32 = 1.0 + 2.0 * GAMMA3;
 /// itself keeps the exact bound, so the result is the true closest hit.
 const CULL: f32 = 1.0 + 1.0 / 4096.0;
 
+/// Stack entries kept inline; deeper trees traverse with a heap stack.
+const INLINE_STACK: usize = 64;
+
 /// A ray prepared for box tests against 4 lanes at once.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct BoxRay {
@@ -28,204 +35,207 @@ pub(crate) struct BoxRay {
     org_near: [Vec4; 3],
     org_far: [Vec4; 3],
     inv: [Vec4; 3],
-    /// Index into `Node4::b` of the near and the far plane on each axis.
-    near: [usize; 3],
-    far: [usize; 3],
+    /// Per axis, whether the direction is negative: then the maxima are the near planes.
+    neg: [bool; 3],
     tmin: Vec4,
 }
 
 impl BoxRay {
     /// As if every box were `margin` larger on every side: for a ray whose origin was
     /// rounded, so the test stays conservative for the ray before rounding.
+    #[inline]
     pub(crate) fn with_margin(org: Vec3A, dir: Vec3A, tmin: f32, margin: f32) -> BoxRay {
         let inv = Vec3A::ONE / dir;
-        let mut r = BoxRay {
-            org_near: [Vec4::ZERO; 3],
-            org_far: [Vec4::ZERO; 3],
-            inv: [Vec4::ZERO; 3],
-            near: [0; 3],
-            far: [0; 3],
+        // The sign of the inverse, not of the direction: 1/−0 = −∞ selects like a
+        // negative direction, consistently.
+        let m = Vec3A::splat(margin).copysign(inv);
+        let (near, far) = (org + m, org - m);
+        BoxRay {
+            org_near: [near.x, near.y, near.z].map(Vec4::splat),
+            org_far: [far.x, far.y, far.z].map(Vec4::splat),
+            inv: [inv.x, inv.y, inv.z].map(Vec4::splat),
+            neg: [inv.x, inv.y, inv.z].map(f32::is_sign_negative),
             tmin: Vec4::splat(tmin),
-        };
-        for a in 0..3 {
-            // The sign of the inverse, not of the direction: 1/−0 = −∞ selects like a
-            // negative direction, consistently.
-            let neg = inv[a].is_sign_negative();
-            let m = if neg { -margin } else { margin };
-            r.org_near[a] = Vec4::splat(org[a] + m);
-            r.org_far[a] = Vec4::splat(org[a] - m);
-            r.inv[a] = Vec4::splat(inv[a]);
-            r.near[a] = 2 * a + neg as usize;
-            r.far[a] = 2 * a + !neg as usize;
         }
-        r
     }
 
     /// Entry distances of the four lanes and the mask of lanes entered before `tmax`
     /// (give or take `CULL`).
     #[inline(always)]
     fn hit4(&self, n: &Node4, tmax: f32) -> (Vec4, u32) {
-        let tnx = (n.b[self.near[0]] - self.org_near[0]) * self.inv[0];
-        let tny = (n.b[self.near[1]] - self.org_near[1]) * self.inv[1];
-        let tnz = (n.b[self.near[2]] - self.org_near[2]) * self.inv[2];
-        let tfx = (n.b[self.far[0]] - self.org_far[0]) * self.inv[0];
-        let tfy = (n.b[self.far[1]] - self.org_far[1]) * self.inv[1];
-        let tfz = (n.b[self.far[2]] - self.org_far[2]) * self.inv[2];
+        let near = |a: usize| n.b[a][self.neg[a] as usize];
+        let far = |a: usize| n.b[a][!self.neg[a] as usize];
+        let tnx = (near(0) - self.org_near[0]) * self.inv[0];
+        let tny = (near(1) - self.org_near[1]) * self.inv[1];
+        let tnz = (near(2) - self.org_near[2]) * self.inv[2];
+        let tfx = (far(0) - self.org_far[0]) * self.inv[0];
+        let tfy = (far(1) - self.org_far[1]) * self.inv[1];
+        let tfz = (far(2) - self.org_far[2]) * self.inv[2];
         let tn = tnx.max(tny).max(tnz).max(self.tmin);
         let tf = (tfx.min(tfy).min(tfz) * ROBUST).min(Vec4::splat(tmax * CULL));
         (tn, tn.cmple(tf).bitmask())
     }
 }
 
-#[derive(Clone, Copy, Default)]
-struct Entry {
-    child: u32,
-    count: u32,
-    t: f32,
+/// What a closest-hit traversal does at a leaf: test its primitives, lower `tmax` to
+/// the closest hit so far. Implementations mark `visit` `#[inline(always)]`: a call in
+/// the loop spills every ray register (closures did not inline there).
+pub(crate) trait Closest {
+    fn visit(&mut self, first: u32, count: u32, tmax: &mut f32);
 }
 
-/// Inline storage for the usual tree depths, the heap beyond.
-#[allow(clippy::large_enum_variant)] // inline is the point: no allocation per ray
-enum Stack {
-    Inline([Entry; 96], usize),
-    Heap(Vec<Entry>),
+/// What an any-hit traversal does at a leaf: true when a primitive blocks the ray.
+pub(crate) trait Any {
+    fn visit(&mut self, first: u32, count: u32, tmax: f32) -> bool;
 }
 
-impl Stack {
-    fn new(size: usize) -> Stack {
-        if size <= 96 {
-            Stack::Inline([Entry::default(); 96], 0)
-        } else {
-            Stack::Heap(Vec::with_capacity(size))
-        }
+/// Maps an f32 to bits that sort like it (negative numbers too).
+#[inline(always)]
+fn order_bits(t: f32) -> u32 {
+    let b = t.to_bits();
+    if b & 0x8000_0000 != 0 {
+        !b
+    } else {
+        b | 0x8000_0000
     }
+}
 
-    #[inline(always)]
-    fn push(&mut self, e: Entry) {
-        match self {
-            Stack::Inline(a, n) => {
-                // `stack_size` bounds the depth, so this never overflows; checked anyway.
-                if let Some(slot) = a.get_mut(*n) {
-                    *slot = e;
-                    *n += 1;
-                }
-            }
-            Stack::Heap(v) => v.push(e),
-        }
-    }
-
-    #[inline(always)]
-    fn pop(&mut self) -> Option<Entry> {
-        match self {
-            Stack::Inline(a, n) => {
-                if *n == 0 {
-                    None
-                } else {
-                    *n -= 1;
-                    Some(a[*n])
-                }
-            }
-            Stack::Heap(v) => v.pop(),
-        }
-    }
+#[inline(always)]
+fn sort2(a: &mut u64, b: &mut u64) {
+    let (lo, hi) = ((*a).min(*b), (*a).max(*b));
+    *a = lo;
+    *b = hi;
 }
 
 impl Bvh4 {
     /// Visits the leaves the ray reaches, nearest box first, skipping boxes beyond
-    /// `tmax`. `leaf(first_slot, count, tmax)` tests the leaf's primitives and lowers
-    /// `tmax` to the closest hit so far.
-    #[inline]
-    pub(crate) fn closest(
-        &self,
-        ray: &BoxRay,
-        tmax: &mut f32,
-        mut leaf: impl FnMut(u32, u32, &mut f32),
-    ) {
+    /// `tmax`.
+    #[inline(always)]
+    pub(crate) fn closest(&self, ray: &BoxRay, tmax: &mut f32, leaf: &mut impl Closest) {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack = Stack::new(self.stack_size);
-        let mut cur = Entry::default();
+        if self.stack_size <= INLINE_STACK {
+            self.closest_with(&mut [0; INLINE_STACK], ray, tmax, leaf);
+        } else {
+            self.closest_with(&mut vec![0; self.stack_size], ray, tmax, leaf);
+        }
+    }
+
+    #[inline(always)]
+    fn closest_with(
+        &self,
+        stack: &mut [u64],
+        ray: &BoxRay,
+        tmax: &mut f32,
+        leaf: &mut impl Closest,
+    ) {
+        let mut sp = 0usize;
+        let mut cur = 0u32;
         loop {
-            if cur.count > 0 {
-                leaf(cur.child, cur.count, tmax);
-            } else if let Some(node) = self.nodes.get(cur.child as usize) {
+            if cur & LEAF != 0 {
+                let (first, count) = leaf_range(cur);
+                leaf.visit(first, count, tmax);
+            } else if let Some(node) = self.nodes.get(cur as usize) {
                 let (tn, mask) = ray.hit4(node, *tmax);
                 if mask != 0 {
                     let tn = tn.to_array();
-                    let mut hits = [Entry::default(); 4];
-                    let mut k = 0;
-                    let mut m = mask;
-                    while m != 0 {
-                        let lane = m.trailing_zeros() as usize;
-                        m &= m - 1;
-                        let e = Entry {
-                            child: node.child[lane],
-                            count: node.count[lane],
-                            t: tn[lane],
-                        };
-                        // Insertion by distance, nearest first.
-                        let mut j = k;
-                        while j > 0 && hits[j - 1].t > e.t {
-                            hits[j] = hits[j - 1];
-                            j -= 1;
+                    let key =
+                        |lane: usize| (order_bits(tn[lane]) as u64) << 32 | node.child[lane] as u64;
+                    let l0 = mask.trailing_zeros() as usize;
+                    let rest = mask & (mask - 1);
+                    if rest == 0 {
+                        cur = node.child[l0];
+                        continue;
+                    }
+                    let l1 = rest.trailing_zeros() as usize;
+                    if rest & (rest - 1) == 0 {
+                        // Two children, the usual case: one comparison, predicted.
+                        let (near, far) = if tn[l0] <= tn[l1] { (l0, l1) } else { (l1, l0) };
+                        if let Some(slot) = stack.get_mut(sp) {
+                            *slot = key(far);
+                            sp += 1;
                         }
-                        hits[j] = e;
-                        k += 1;
+                        cur = node.child[near];
+                        continue;
                     }
-                    for e in hits[1..k].iter().rev() {
-                        stack.push(*e);
+                    let mut k = [u64::MAX; 4];
+                    for (lane, k) in k.iter_mut().enumerate() {
+                        if mask & (1 << lane) != 0 {
+                            *k = key(lane);
+                        }
                     }
-                    cur = hits[0];
+                    let [mut a, mut b, mut c, mut d] = k;
+                    sort2(&mut a, &mut b);
+                    sort2(&mut c, &mut d);
+                    sort2(&mut a, &mut c);
+                    sort2(&mut b, &mut d);
+                    sort2(&mut b, &mut c);
+                    let n = mask.count_ones() as usize;
+                    // Farther children wait on the stack, farthest deepest.
+                    for &e in [d, c, b][4 - n..].iter() {
+                        if let Some(slot) = stack.get_mut(sp) {
+                            *slot = e;
+                            sp += 1;
+                        }
+                    }
+                    cur = a as u32;
                     continue;
                 }
             }
             loop {
-                match stack.pop() {
-                    None => return,
-                    Some(e) if e.t > *tmax * CULL => continue,
-                    Some(e) => {
-                        cur = e;
-                        break;
-                    }
+                if sp == 0 {
+                    return;
+                }
+                sp -= 1;
+                let e = stack[sp];
+                if (e >> 32) as u32 <= order_bits(*tmax * CULL) {
+                    cur = e as u32;
+                    break;
                 }
             }
         }
     }
 
-    /// Visits the leaves the ray reaches before `tmax` in no particular order until
-    /// `leaf(first_slot, count)` returns true (an occluder found).
-    #[inline]
-    pub(crate) fn any(
-        &self,
-        ray: &BoxRay,
-        tmax: f32,
-        mut leaf: impl FnMut(u32, u32) -> bool,
-    ) -> bool {
+    /// Visits the leaves the ray reaches before `tmax` in no particular order until one
+    /// holds an occluder.
+    #[inline(always)]
+    pub(crate) fn any(&self, ray: &BoxRay, tmax: f32, leaf: &mut impl Any) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
-        let mut stack = Stack::new(self.stack_size);
-        stack.push(Entry::default());
-        while let Some(cur) = stack.pop() {
-            if cur.count > 0 {
-                if leaf(cur.child, cur.count) {
+        if self.stack_size < INLINE_STACK {
+            self.any_with(&mut [0; INLINE_STACK], ray, tmax, leaf)
+        } else {
+            self.any_with(&mut vec![0; self.stack_size + 1], ray, tmax, leaf)
+        }
+    }
+
+    #[inline(always)]
+    fn any_with(&self, stack: &mut [u32], ray: &BoxRay, tmax: f32, leaf: &mut impl Any) -> bool {
+        stack[0] = 0;
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            let cur = stack[sp];
+            if cur & LEAF != 0 {
+                let (first, count) = leaf_range(cur);
+                if leaf.visit(first, count, tmax) {
                     return true;
                 }
                 continue;
             }
-            let Some(node) = self.nodes.get(cur.child as usize) else {
+            let Some(node) = self.nodes.get(cur as usize) else {
                 continue;
             };
             let (_, mut mask) = ray.hit4(node, tmax);
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                stack.push(Entry {
-                    child: node.child[lane],
-                    count: node.count[lane],
-                    t: 0.0,
-                });
+                if let Some(slot) = stack.get_mut(sp) {
+                    *slot = node.child[lane];
+                    sp += 1;
+                }
             }
         }
         false
