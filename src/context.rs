@@ -3,10 +3,9 @@
 
 use crate::callback::{ErrorCallback, RenderStatus, StatusCallback};
 use crate::node::Action;
+use crate::render_job::{Scene, tell};
 use crate::stream::Stream;
-use nodal_engine::Engine;
 use nodal_nsi::{Arg, Code, Command, CommandSink, Diagnostic, Level, NsiStr, Report, arg};
-use nodal_render::frame::Renderer;
 use std::collections::HashSet;
 use std::fmt;
 use std::hash::{Hash, Hasher};
@@ -37,22 +36,26 @@ pub struct Context<'a> {
     _lifetime: PhantomData<fn(&'a ()) -> &'a ()>,
 }
 
-struct Inner {
+pub(crate) struct Inner {
     /// `render` or `apistream`, kept apart from the backend so that `Debug` need not lock.
     kind: &'static str,
     handler: Arc<Handler>,
     backend: Mutex<Backend>,
 }
 
-/// A render context's scene and the renderer that keeps its BVHs across frames.
-struct Scene {
-    engine: Engine,
-    renderer: Renderer,
-}
-
 enum Backend {
     Render(Box<Scene>),
     Stream(Stream),
+}
+
+impl Context<'_> {
+    /// A handle on an existing context (for callbacks called from render threads).
+    pub(crate) fn from_inner(inner: Arc<Inner>) -> Self {
+        Context {
+            inner,
+            _lifetime: PhantomData,
+        }
+    }
 }
 
 impl Clone for Context<'_> {
@@ -222,10 +225,7 @@ impl<'a> Context<'a> {
                         .into(),
                 );
             }
-            Backend::Render(Box::new(Scene {
-                engine: Engine::new(handler.clone()),
-                renderer: Renderer::new(),
-            }))
+            Backend::Render(Box::new(Scene::new(handler.clone())))
         };
         Some(Context {
             inner: Arc::new(Inner {
@@ -353,11 +353,15 @@ impl<'a> Context<'a> {
     /// `progressive`, `interactive`, `frame`, and `callback`, a
     /// `callback!("callback", StatusCallback::new(..))` told of status changes.
     ///
-    /// `start`, `synchronize` and `wait` bring the scene up to date with every call made
-    /// before them. `start` renders every view of the scene into its output drivers
-    /// before it returns (rendering in the background is not there yet), then tells the
-    /// status callback [`Completed`](RenderStatus::Completed), or
-    /// [`Aborted`](RenderStatus::Aborted) when there was nothing to render.
+    /// `start` brings the scene up to date with every call made before it and renders every
+    /// view into its output drivers in the background: it returns at once; `wait` blocks
+    /// until the frame is done; `stop` ends it (the scene stays); `suspend`/`resume` pause
+    /// it between buckets. The status callback hears [`Completed`](RenderStatus::Completed)
+    /// at the end of a frame, [`Aborted`](RenderStatus::Aborted) when it was stopped or had
+    /// nothing to render. With `interactive` 1 the render stays alive: edits are held until
+    /// `synchronize`, which (if they changed the scene) tells the callback
+    /// [`Restarted`](RenderStatus::Restarted) and renders the new scene, ending with
+    /// [`Synchronized`](RenderStatus::Synchronized).
     pub fn render_control(&self, action: Action, args: Option<&[Arg]>) {
         let args = args.unwrap_or(&[]);
         let status = match arg::find(args, "callback") {
@@ -388,40 +392,76 @@ impl<'a> Context<'a> {
             .filter(|a| a.name() != "action" && a.name() != "callback")
             .collect();
         args.push(Arg::string("action", &[action.as_str()]));
-        let rendered = {
+        let interactive = arg::find(&args, "interactive")
+            .and_then(|a| a.as_i32())
+            .is_some_and(|v| v.first().is_some_and(|&x| x != 0));
+        let weak = Arc::downgrade(&self.inner);
+        let handler = self.inner.handler.clone();
+        let (join, restart, refused) = {
             let mut backend = self.inner.lock();
             match &mut *backend {
                 Backend::Render(scene) => {
                     scene.engine.command(Command::RenderControl { args }, None);
-                    if matches!(action, Action::Start | Action::Synchronize | Action::Wait) {
-                        scene.engine.synchronize();
+                    match action {
+                        Action::Start => {
+                            scene.engine.synchronize();
+                            let started =
+                                scene.start(weak.clone(), handler.clone(), interactive, status);
+                            (None, false, !started)
+                        }
+                        Action::Synchronize => {
+                            scene.engine.synchronize();
+                            let restart = scene.needs_restart();
+                            (
+                                restart.then(|| scene.take_thread()).flatten(),
+                                restart,
+                                false,
+                            )
+                        }
+                        Action::Wait => (scene.take_thread(), false, false),
+                        Action::Stop => {
+                            scene.stop();
+                            (scene.take_thread(), false, false)
+                        }
+                        Action::Suspend => {
+                            scene.suspend();
+                            (None, false, false)
+                        }
+                        Action::Resume => {
+                            scene.resume();
+                            (None, false, false)
+                        }
                     }
-                    (action == Action::Start).then(|| {
-                        let snapshot = scene.engine.snapshot();
-                        scene
-                            .renderer
-                            .render(&snapshot, self.report(), None)
-                            .views_rendered
-                    })
                 }
                 Backend::Stream(stream) => {
                     stream.write(&Command::RenderControl { args }, self.report());
                     stream.flush(self.report());
-                    None
+                    (None, false, false)
                 }
             }
         };
-        if let (Some(views), Some(cb)) = (rendered, status) {
-            // With nothing to render the render ends as aborted (the manual), so that code
-            // waiting for its end does not wait forever.
-            cb.call(
-                self,
-                if views > 0 {
-                    RenderStatus::Completed
-                } else {
-                    RenderStatus::Aborted
-                },
+        if refused {
+            warning(
+                self.report(),
+                Code::INVALID_ARGUMENT,
+                "RenderControl \"start\": a render is already running; stop or wait for it first"
+                    .into(),
             );
+        }
+        // Joined outside the lock: the render thread's status callback may call back
+        // into this context.
+        if let Some(t) = join {
+            let _ = t.join();
+        }
+        if restart {
+            let callback = match &*self.inner.lock() {
+                Backend::Render(scene) => scene.callback(),
+                Backend::Stream(_) => None,
+            };
+            tell(&weak, &callback, RenderStatus::Restarted);
+            if let Backend::Render(scene) = &mut *self.inner.lock() {
+                scene.restart(weak, handler);
+            }
         }
     }
 }
@@ -436,8 +476,10 @@ impl Inner {
 impl Drop for Inner {
     fn drop(&mut self) {
         let backend = self.backend.get_mut().unwrap_or_else(|e| e.into_inner());
-        if let Backend::Stream(stream) = backend {
-            stream.finish(&*self.handler);
+        match backend {
+            Backend::Stream(stream) => stream.finish(&*self.handler),
+            // NSIEnd: a render still running is stopped before the context goes.
+            Backend::Render(scene) => scene.shutdown(),
         }
     }
 }

@@ -10,6 +10,7 @@ pub mod argument;
 pub mod callback;
 pub mod context;
 pub mod node;
+mod render_job;
 mod stream;
 
 // The macro helpers stay in `argument`, so that `use nodal::*` brings no functions named

@@ -386,6 +386,7 @@ fn bad_begin_type_is_reported_and_a_render_context_made() {
     ctx.set_attribute("m", &[nodal::i32!("nvertices", 3)]);
     ctx.set_attribute("m", &[nodal::i32_slice!("bad", &[1, 2, 3]).array_len(2)]);
     ctx.render_control(Action::Start, None);
+    ctx.render_control(Action::Wait, None);
     let heard = ears.take();
     let codes: Vec<i32> = heard.iter().map(|h| h.code).collect();
     assert!(

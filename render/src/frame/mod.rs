@@ -7,8 +7,10 @@
 //! - [`sampler`]: camera sample positions, a function of the pixel alone.
 //! - [`options`]: `.global` settings.
 //! - [`renderer`]: BLAS/TLAS kept across frames, the parallel tile loop.
+//! - [`control`]: stopping and suspending a frame from another thread.
 
 pub mod builtin;
+pub mod control;
 pub mod geometry;
 pub mod options;
 pub mod params;
@@ -16,5 +18,6 @@ pub mod renderer;
 pub mod sampler;
 pub mod view;
 
+pub use control::FrameControl;
 pub use options::RenderOptions;
 pub use renderer::{FrameReport, Renderer};

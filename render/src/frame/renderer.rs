@@ -2,6 +2,7 @@
 //! engine snapshot's revisions, and renders every view of a snapshot in parallel tiles.
 
 use super::builtin::{Builtin, Surface, eval};
+use super::control::FrameControl;
 use super::geometry::{Prepared, prepare};
 use super::options::RenderOptions;
 use super::params::i32_1;
@@ -48,6 +49,8 @@ pub struct FrameReport {
     pub tlas: Option<TlasUpdate>,
     pub views_rendered: usize,
     pub camera_rays: u64,
+    /// The frame was stopped before it finished.
+    pub stopped: bool,
 }
 
 /// A context's renderer. It never touches the ECS world: it reads snapshots.
@@ -319,6 +322,19 @@ impl Renderer {
         report: &dyn Report,
         progress: Option<&(dyn Fn(u64, u64) + Sync)>,
     ) -> FrameReport {
+        self.render_controlled(snap, report, progress, &FrameControl::new())
+    }
+
+    /// [`Renderer::render`] that another thread can stop or suspend through `control`
+    /// between buckets. A stopped frame still finishes its drivers (unrendered buckets
+    /// are left empty) and sets [`FrameReport::stopped`].
+    pub fn render_controlled(
+        &mut self,
+        snap: &RenderSnapshot,
+        report: &dyn Report,
+        progress: Option<&(dyn Fn(u64, u64) + Sync)>,
+        control: &FrameControl,
+    ) -> FrameReport {
         let mut out = FrameReport::default();
         let mut warnings = Vec::new();
         let options = RenderOptions::decode(&snap.global, &mut |w| warnings.push(w));
@@ -407,7 +423,10 @@ impl Renderer {
                     );
                 }
             }
-            match self.render_view(view, seed, &options, &pool, &done, total, progress) {
+            if control.is_stopped() {
+                break;
+            }
+            match self.render_view(view, seed, &options, &pool, &done, total, progress, control) {
                 Ok(rays) => {
                     out.views_rendered += 1;
                     out.camera_rays += rays;
@@ -415,6 +434,7 @@ impl Renderer {
                 Err(e) => self.say(report, Level::Error, Code::RENDER_FAILED, e),
             }
         }
+        out.stopped = control.is_stopped();
         out
     }
 
@@ -428,6 +448,7 @@ impl Renderer {
         done: &AtomicU64,
         total: u64,
         progress: Option<&(dyn Fn(u64, u64) + Sync)>,
+        control: &FrameControl,
     ) -> Result<u64, String> {
         let ViewSetup {
             name,
@@ -463,6 +484,9 @@ impl Renderer {
         let errors = Mutex::new(Vec::new());
         pool.install(|| {
             buckets.par_iter().for_each(|&rect| {
+                if !control.proceed() {
+                    return;
+                }
                 let mut tile = match film.lock() {
                     Ok(f) => f.tile(rect),
                     Err(_) => return,
