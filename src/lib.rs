@@ -10,6 +10,7 @@ pub mod argument;
 pub mod callback;
 pub mod context;
 pub mod node;
+pub mod output;
 mod render_job;
 mod stream;
 

@@ -3,8 +3,13 @@
 
 use super::params::{f64s, layer_params, screen_params, string};
 use crate::camera::{Camera, ClippingRange, Projection, Screen};
-use crate::output::{ImageDesc, OutputDriver, OutputLayer, create_driver, image_desc};
+use crate::output::callback::{self, FinishCallback, OpenCallback, PixelType, WriteCallback};
+use crate::output::{
+    CallbackDriver, DriverError, ImageDesc, OutputDriver, OutputLayer, create_driver, image_desc,
+};
+use nodal_engine::attributes::Attributes;
 use nodal_engine::snapshot::ViewRecord;
+use nodal_nsi::Pointer;
 use nodal_nsi::expand::expand_env;
 
 /// One driver of a view with the layers it receives.
@@ -23,6 +28,51 @@ pub struct ViewSetup {
     pub screen: Screen,
     pub layers: Vec<OutputLayer>,
     pub drivers: Vec<DriverSetup>,
+}
+
+/// The `ferris_*` drivers call the closures given as `callback.open`, `callback.write`
+/// and `callback.finish` on the driver node (`None`: not a callback driver).
+fn callback_driver(
+    drivername: &str,
+    filename: &str,
+    attrs: &Attributes,
+) -> Option<Result<Box<dyn OutputDriver>, DriverError>> {
+    fn pointer<'a>(attrs: &'a Attributes, name: &str) -> Option<&'a Pointer> {
+        attrs.get(name)?.first().as_pointers()?.first()
+    }
+    fn driver<T: PixelType>(
+        filename: &str,
+        attrs: &Attributes,
+    ) -> Result<Box<dyn OutputDriver>, DriverError> {
+        let open = pointer(attrs, "callback.open")
+            .and_then(|p| p.downcast_ref::<OpenCallback>())
+            .cloned();
+        let write = pointer(attrs, "callback.write")
+            .and_then(|p| p.downcast_ref::<WriteCallback<T>>())
+            .cloned();
+        let finish = pointer(attrs, "callback.finish")
+            .and_then(|p| p.downcast_ref::<FinishCallback>())
+            .cloned();
+        if write.is_none() && pointer(attrs, "callback.write").is_some() {
+            return Err(DriverError::Invalid(
+                "\"callback.write\" is a WriteCallback of another pixel type than the driver's"
+                    .into(),
+            ));
+        }
+        Ok(Box::new(CallbackDriver::<T>::new(
+            filename, open, write, finish,
+        )))
+    }
+    Some(match drivername {
+        callback::FERRIS_F32 => driver::<f32>(filename, attrs),
+        callback::FERRIS_U32 => driver::<u32>(filename, attrs),
+        callback::FERRIS_I32 => driver::<i32>(filename, attrs),
+        callback::FERRIS_U16 => driver::<u16>(filename, attrs),
+        callback::FERRIS_I16 => driver::<i16>(filename, attrs),
+        callback::FERRIS_U8 => driver::<u8>(filename, attrs),
+        callback::FERRIS_I8 => driver::<i8>(filename, attrs),
+        _ => return None,
+    })
 }
 
 /// Builds a view, or explains why it cannot render. `warn` receives every problem that
@@ -97,7 +147,9 @@ pub fn setup(
             let drivername = string(&d.attributes, "drivername").unwrap_or_default();
             let filename = string(&d.attributes, "imagefilename").unwrap_or_default();
             let filename = String::from_utf8_lossy(&expand_env(filename.as_bytes())).into_owned();
-            match create_driver(&drivername, &filename) {
+            match callback_driver(&drivername, &filename, &d.attributes)
+                .unwrap_or_else(|| create_driver(&drivername, &filename))
+            {
                 Ok(driver) => drivers.push((handle, driver, vec![index])),
                 Err(e) => warn(format!(
                     "outputdriver \"{handle}\": {e}; its layers are not written"

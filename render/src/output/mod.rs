@@ -1,12 +1,14 @@
 //! Output layers and output drivers.
 
 mod assemble;
+pub mod callback;
 mod driver;
 mod exr;
 mod layer;
 mod null;
 
 pub use assemble::image_desc;
+pub use callback::CallbackDriver;
 pub use driver::{DriverError, ImageDesc, ImageLayer, OutputDriver, check_write};
 pub use exr::ExrDriver;
 pub use layer::{OutputLayer, OutputLayerParams, VariableSource};
