@@ -230,6 +230,8 @@ impl FinishCallback {
 pub struct AccumulatingCallbacks<T: PixelType>(std::marker::PhantomData<T>);
 
 impl<T: PixelType> AccumulatingCallbacks<T> {
+    // The `nsi` crate's name and shape for this pair, kept so that code ports unchanged.
+    #[allow(clippy::new_ret_no_self)]
     pub fn new<F>(mut on_finish: F) -> (WriteCallback<T>, FinishCallback)
     where
         F: FnMut(String, usize, usize, PixelFormat, Vec<T>) -> Error + Send + 'static,
