@@ -278,3 +278,32 @@ fn frame_after_frame_and_calls_from_other_threads() {
     assert!(second > first, "{first} → {second}");
     assert!(ears.take().is_empty());
 }
+
+#[test]
+fn an_interactive_frame_after_edits_equals_the_final_scene_from_scratch() {
+    let ears = Ears::default();
+    let live = context(&ears);
+    let a = out("live.exr");
+    scene(&live, &a, 24, 3);
+    live.render_control(Action::Start, Some(&[nodal::i32!("interactive", 1)]));
+    for x in [0.3, -0.2, 0.1] {
+        move_quad(&live, x);
+        live.set_attribute("scr", &[nodal::i32!("oversampling", 3)]);
+        live.render_control(Action::Synchronize, None);
+    }
+    live.render_control(Action::Wait, None);
+    live.render_control(Action::Stop, None);
+
+    let fresh = context(&ears);
+    let b = out("fresh.exr");
+    scene(&fresh, &b, 24, 3);
+    move_quad(&fresh, 0.1);
+    fresh.render_control(Action::Start, None);
+    fresh.render_control(Action::Wait, None);
+    let (pa, pb) = (alpha(&a), alpha(&b));
+    assert_eq!(
+        pa.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        pb.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    assert!(ears.take().is_empty());
+}
