@@ -1,15 +1,15 @@
 //! A small single-threaded tracing driver for profilers (the `trace` bench is the measure):
 //! `cargo build --release -p nodal-render --example trace_profile` then
 //! `valgrind --tool=callgrind target/release/examples/trace_profile` (or `perf record`).
-//! Arguments: grid size (default 300, 2·n² triangles) and image size (default 256).
+//! Arguments: grid size (default 300, 2·n² triangles), image size (default 256), mode
+//! (0 closest hits, 2 occlusion), and `FTZ=1` in the environment runs with
+//! flush-to-zero (a way to spot subnormal slowdowns).
 
 use glam::{DMat4, DVec3};
 use nodal_render::accel::{Blas, BuildQuality, Instance, Ray, Scene};
 use std::sync::Arc;
 use std::time::Instant;
 
-const REPEAT: u32 = 1;
-const OCCLUDED: bool = false;
 fn main() {
     let mut args = std::env::args()
         .skip(1)
@@ -53,25 +53,34 @@ fn main() {
     let right = forward.cross(DVec3::Z).normalize();
     let up = right.cross(forward);
     let tan = (50f64.to_radians() / 2.0).tan();
+    let mode = args.next().unwrap_or(0);
+    #[cfg(target_arch = "x86_64")]
+    if std::env::var_os("FTZ").is_some() {
+        // SAFETY: sets the flush-to-zero and denormals-are-zero bits of this thread's
+        // MXCSR; a diagnostic run only.
+        #[allow(deprecated)]
+        unsafe {
+            std::arch::x86_64::_mm_setcsr(std::arch::x86_64::_mm_getcsr() | 0x8040)
+        };
+    }
     let start = Instant::now();
     let mut hits = 0usize;
+    let mut tile = Vec::with_capacity(256);
     // In 16×16 tiles, as the renderer traces.
     for ty in (0..res).step_by(16) {
         for tx in (0..res).step_by(16) {
+            tile.clear();
             for y in ty..(ty + 16).min(res) {
                 for x in tx..(tx + 16).min(res) {
                     let sx = ((x as f64 + 0.5) / res as f64 * 2.0 - 1.0) * tan;
                     let sy = (1.0 - (y as f64 + 0.5) / res as f64 * 2.0) * tan;
-                    let ray = Ray::new(eye, (forward + right * sx + up * sy).normalize());
-                    for _ in 0..REPEAT {
-                        hits += if OCCLUDED {
-                            scene.occluded(&ray)
-                        } else {
-                            scene.intersect(&ray).is_some()
-                        } as usize;
-                    }
+                    tile.push(Ray::new(eye, (forward + right * sx + up * sy).normalize()));
                 }
             }
+            hits += match mode {
+                2 => tile.iter().filter(|r| scene.occluded(r)).count(),
+                _ => tile.iter().filter(|r| scene.intersect(r).is_some()).count(),
+            };
         }
     }
     let traced = start.elapsed();
@@ -81,6 +90,6 @@ fn main() {
         built.as_secs_f64(),
         res * res,
         hits,
-        (res * res * REPEAT) as f64 / traced.as_secs_f64() / 1e6
+        (res * res) as f64 / traced.as_secs_f64() / 1e6
     );
 }

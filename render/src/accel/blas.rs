@@ -3,6 +3,7 @@
 use super::bvh::{Bvh4, LEAF_SIZE, MAX_PRIMS, NO_PRIM, empty_box};
 use super::quality::BuildQuality;
 use super::ray::LocalRay;
+use super::subnormal::flush;
 use super::traverse::{Any, Closest};
 use super::triangle::{Hits4, Packet, TriHit};
 use crate::mesh::TriMesh;
@@ -62,7 +63,7 @@ fn fetch(positions: &[f32], point_count: usize, tri: [u32; 3]) -> Option<[Vec3A;
             return None;
         }
         let v = Vec3A::new(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
-        v.is_finite().then_some(v)
+        v.is_finite().then(|| flush(v))
     };
     let v = [p(tri[0])?, p(tri[1])?, p(tri[2])?];
     usable(&v).then_some(v)
@@ -175,7 +176,7 @@ impl Blas {
         // which `slot_box` turns into a box no ray hits.
         self.packets = packets(&self.bvh.order, |t| {
             let tri = triangles[t as usize];
-            let p = |i: u32| Vec3A::from_slice(&positions[i as usize * 3..]);
+            let p = |i: u32| flush(Vec3A::from_slice(&positions[i as usize * 3..]));
             Some([p(tri[0]), p(tri[1]), p(tri[2])])
         });
         let packets = &self.packets;

@@ -3,6 +3,7 @@
 //! serves the BLAS (primitives = triangles) and the TLAS (primitives = instances).
 
 use super::quality::BuildQuality;
+use super::subnormal::{above, below};
 use glam::{Vec3A, Vec4};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
@@ -84,19 +85,16 @@ pub(crate) fn empty_box() -> Aabb {
     }
 }
 
-/// Widens a box by one ulp on every side. Primitives then lie strictly inside their leaf
+/// Widens a box by one ulp on every side (to the smallest normal around 0, see
+/// `subnormal`). Primitives then lie strictly inside their leaf
 /// boxes, which makes the slab test safe for a ray that runs exactly in the plane of a
 /// box face with a zero direction component: its `0 · ∞ = NaN` can then only arise on a
 /// plane no primitive touches (see `traverse.rs`).
 pub(crate) fn pad(b: Aabb) -> Aabb {
     if b.min.cmple(b.max).all() {
         Aabb {
-            min: Vec3A::new(
-                b.min.x.next_down(),
-                b.min.y.next_down(),
-                b.min.z.next_down(),
-            ),
-            max: Vec3A::new(b.max.x.next_up(), b.max.y.next_up(), b.max.z.next_up()),
+            min: Vec3A::new(below(b.min.x), below(b.min.y), below(b.min.z)),
+            max: Vec3A::new(above(b.max.x), above(b.max.y), above(b.max.z)),
         }
     } else {
         empty_box()
@@ -349,7 +347,7 @@ mod tests {
             min: Vec3A::ZERO,
             max: Vec3A::ONE,
         });
-        assert!(b.min.x < 0.0 && b.min.x > -1e-40);
+        assert_eq!(b.min.x, -f32::MIN_POSITIVE);
         assert_eq!(b.max.x, 1.0f32.next_up());
         let e = pad(empty_box());
         assert!(e.min.x > e.max.x);

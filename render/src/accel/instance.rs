@@ -3,6 +3,7 @@
 use super::blas::Blas;
 use super::bvh::empty_box;
 use super::ray::{LocalRay, Ray};
+use super::subnormal::{outward_lower, outward_upper};
 use glam::{DAffine3, DMat3, DMat4, DVec3, DVec4, Vec3A};
 use obvhs::aabb::Aabb;
 use std::sync::Arc;
@@ -62,12 +63,12 @@ fn inf_norm(m: &glam::DMat3) -> f64 {
 
 fn down(x: f64) -> f32 {
     let f = x as f32;
-    if f as f64 > x { f.next_down() } else { f }
+    outward_lower(if f as f64 > x { f.next_down() } else { f })
 }
 
 fn up(x: f64) -> f32 {
     let f = x as f32;
-    if (f as f64) < x { f.next_up() } else { f }
+    outward_upper(if (f as f64) < x { f.next_up() } else { f })
 }
 
 impl Placed {

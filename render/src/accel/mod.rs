@@ -13,6 +13,7 @@ mod instance;
 mod quality;
 mod ray;
 mod scene;
+mod subnormal;
 mod traverse;
 mod triangle;
 

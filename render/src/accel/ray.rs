@@ -1,5 +1,6 @@
 //! Rays: the public world-space ray (f64) and the f32 object-space ray the tests use.
 
+use super::subnormal::flush;
 use super::traverse::BoxRay;
 use super::triangle::TriRay;
 use glam::{DVec3, Vec3A};
@@ -56,6 +57,7 @@ impl LocalRay {
     /// `None` for a ray that is not `usable`.
     #[inline]
     pub(crate) fn new(org: Vec3A, dir: Vec3A, tmin: f32) -> Option<LocalRay> {
+        let (org, dir) = (flush(org), flush(dir));
         usable(org, dir, tmin).then(|| LocalRay {
             boxes: BoxRay::with_margin(org, dir, tmin, 0.0),
             tri: TriRay::new(org, dir),

@@ -6,6 +6,7 @@ use super::hit::Hit;
 use super::instance::{Instance, Placed, Rejection, TLAS_MARGIN};
 use super::quality::BuildQuality;
 use super::ray::{Ray, usable};
+use super::subnormal::flush;
 use super::traverse::{Any, BoxRay, Closest};
 use super::triangle::TriHit;
 use obvhs::aabb::Aabb;
@@ -360,11 +361,11 @@ fn world_box(placed: &[Option<Result<Placed, Rejection>>], id: u32) -> Aabb {
 /// origin, and its `tmin`, `tmax` in f32.
 #[inline]
 fn world_ray(ray: &Ray) -> Option<(BoxRay, f32, f32)> {
-    let (org, dir) = (ray.origin.as_vec3a(), ray.dir.as_vec3a());
+    let (org, dir) = (flush(ray.origin.as_vec3a()), flush(ray.dir.as_vec3a()));
     let (tmin, tmax) = (ray.tmin as f32, ray.tmax as f32);
     if !(usable(org, dir, tmin) && tmax > tmin && ray.origin.is_finite() && ray.dir.is_finite()) {
         return None;
     }
-    let margin = org.abs().max_element() * 0.5 * TLAS_MARGIN;
+    let margin = (org.abs().max_element() * 0.5 * TLAS_MARGIN).max(f32::MIN_POSITIVE);
     Some((BoxRay::with_margin(org, dir, tmin, margin), tmin, tmax))
 }

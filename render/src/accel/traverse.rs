@@ -130,71 +130,83 @@ impl Bvh4 {
         tmax: &mut f32,
         leaf: &mut impl Closest,
     ) {
-        let mut sp = 0usize;
-        let mut cur = 0u32;
-        loop {
-            if cur & LEAF != 0 {
-                let (first, count) = leaf_range(cur);
-                leaf.visit(first, count, tmax);
-            } else if let Some(node) = self.nodes.get(cur as usize) {
-                let (tn, mask) = ray.hit4(node, *tmax);
-                if mask != 0 {
-                    let tn = tn.to_array();
-                    let key =
-                        |lane: usize| (order_bits(tn[lane]) as u64) << 32 | node.child[lane] as u64;
-                    let l0 = mask.trailing_zeros() as usize;
-                    let rest = mask & (mask - 1);
-                    if rest == 0 {
-                        cur = node.child[l0];
-                        continue;
-                    }
-                    let l1 = rest.trailing_zeros() as usize;
-                    if rest & (rest - 1) == 0 {
-                        // Two children, the usual case: one comparison, predicted.
-                        let (near, far) = if tn[l0] <= tn[l1] { (l0, l1) } else { (l1, l0) };
-                        if let Some(slot) = stack.get_mut(sp) {
-                            *slot = key(far);
-                            sp += 1;
-                        }
-                        cur = node.child[near];
-                        continue;
-                    }
-                    let mut k = [u64::MAX; 4];
-                    for (lane, k) in k.iter_mut().enumerate() {
-                        if mask & (1 << lane) != 0 {
-                            *k = key(lane);
-                        }
-                    }
-                    let [mut a, mut b, mut c, mut d] = k;
-                    sort2(&mut a, &mut b);
-                    sort2(&mut c, &mut d);
-                    sort2(&mut a, &mut c);
-                    sort2(&mut b, &mut d);
-                    sort2(&mut b, &mut c);
-                    let n = mask.count_ones() as usize;
-                    // Farther children wait on the stack, farthest deepest.
-                    for &e in [d, c, b][4 - n..].iter() {
-                        if let Some(slot) = stack.get_mut(sp) {
-                            *slot = e;
-                            sp += 1;
-                        }
-                    }
-                    cur = a as u32;
-                    continue;
+        let (mut sp, mut cur) = (0, 0);
+        while self.step(stack, &mut sp, &mut cur, ray, tmax, leaf) {}
+    }
+
+    /// One step of a closest-hit traversal: the node or leaf `cur`, then the next one to
+    /// visit into `cur`. False once nothing is left. A traversal starts at `cur = 0`
+    /// with an empty stack (`sp = 0`) of `stack_size` entries.
+    #[inline(always)]
+    fn step(
+        &self,
+        stack: &mut [u64],
+        sp: &mut usize,
+        cur: &mut u32,
+        ray: &BoxRay,
+        tmax: &mut f32,
+        leaf: &mut impl Closest,
+    ) -> bool {
+        if *cur & LEAF != 0 {
+            let (first, count) = leaf_range(*cur);
+            leaf.visit(first, count, tmax);
+        } else if let Some(node) = self.nodes.get(*cur as usize) {
+            let (tn, mask) = ray.hit4(node, *tmax);
+            if mask != 0 {
+                let tn = tn.to_array();
+                let key =
+                    |lane: usize| (order_bits(tn[lane]) as u64) << 32 | node.child[lane] as u64;
+                let l0 = mask.trailing_zeros() as usize;
+                let rest = mask & (mask - 1);
+                if rest == 0 {
+                    *cur = node.child[l0];
+                    return true;
                 }
-            }
-            loop {
-                if sp == 0 {
-                    return;
+                let l1 = rest.trailing_zeros() as usize;
+                if rest & (rest - 1) == 0 {
+                    // Two children, the usual case: one comparison, predicted.
+                    let (near, far) = if tn[l0] <= tn[l1] { (l0, l1) } else { (l1, l0) };
+                    if let Some(slot) = stack.get_mut(*sp) {
+                        *slot = key(far);
+                        *sp += 1;
+                    }
+                    *cur = node.child[near];
+                    return true;
                 }
-                sp -= 1;
-                let e = stack[sp];
-                if (e >> 32) as u32 <= order_bits(*tmax * CULL) {
-                    cur = e as u32;
-                    break;
+                let mut k = [u64::MAX; 4];
+                for (lane, k) in k.iter_mut().enumerate() {
+                    if mask & (1 << lane) != 0 {
+                        *k = key(lane);
+                    }
                 }
+                let [mut a, mut b, mut c, mut d] = k;
+                sort2(&mut a, &mut b);
+                sort2(&mut c, &mut d);
+                sort2(&mut a, &mut c);
+                sort2(&mut b, &mut d);
+                sort2(&mut b, &mut c);
+                let n = mask.count_ones() as usize;
+                // Farther children wait on the stack, farthest deepest.
+                for &e in [d, c, b][4 - n..].iter() {
+                    if let Some(slot) = stack.get_mut(*sp) {
+                        *slot = e;
+                        *sp += 1;
+                    }
+                }
+                *cur = a as u32;
+                return true;
             }
         }
+        let cull = order_bits(*tmax * CULL);
+        while *sp > 0 {
+            *sp -= 1;
+            let e = stack[*sp];
+            if (e >> 32) as u32 <= cull {
+                *cur = e as u32;
+                return true;
+            }
+        }
+        false
     }
 
     /// Visits the leaves the ray reaches before `tmax` in no particular order until one
