@@ -208,8 +208,8 @@ fn best_of(n: usize, mut f: impl FnMut() -> Duration) -> Duration {
 fn summary() {
     println!("\nedit summary (edit → first finished 256×256 frame, best of N, one run):");
     println!(
-        "{:>6} {:<30} {:>10} {:>10} {:>8}  {}",
-        "inst", "edit", "edit", "scratch", "ratio", "BVH work of the edit"
+        "{:>6} {:<30} {:>10} {:>10} {:>8}  BVH work of the edit",
+        "inst", "edit", "edit", "scratch", "ratio"
     );
     for instances in [1_000, 10_000] {
         let cmds = scene(instances);
