@@ -3,4 +3,5 @@
 //! It depends on neither the engine nor the renderer. The crate is empty until the
 //! shading issue lands; see `ARCHITECTURE.md`.
 
+pub mod noise;
 pub mod oso;

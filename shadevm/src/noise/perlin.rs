@@ -1,0 +1,274 @@
+//! OSL's gradient ("Perlin") noise, signed, on 1–4 dimensions.
+//!
+//! Gradients are Perlin's improved-noise edge vectors picked by the low bits of the corner
+//! hash, blended with the quintic fade curve and scaled so the range is about [-1, 1].
+//! Vector noise uses bytes 0, 1 and 2 of the same corner hashes for its three components, so
+//! its x component equals the float noise.
+//!
+//! The blend order is the one OSL's SIMD code path uses, since that is the path its CPU
+//! builds run: z before x and y in 3D; in 4D z, x, y and then w for values, but w, z, x, y
+//! when derivatives are carried. Other orders round differently in the last bit.
+
+use super::dual::{Scalar, lerp};
+use super::hash::floorfrac;
+use super::periodic::Lattice;
+
+// OSL's empirical range scales, per dimension.
+const SCALE1: f32 = 0.2500;
+const SCALE2: f32 = 0.6616;
+const SCALE3: f32 = 0.9820;
+const SCALE4: f32 = 0.8344;
+
+/// Perlin's quintic `6t^5 - 15t^4 + 10t^3`, in OSL's operation order and with its
+/// constants as `T(c)`.
+#[inline]
+fn fade<T: Scalar>(t: T) -> T {
+    t * t * t * (t * (t * T::constant(6.0) - T::constant(15.0)) + T::constant(10.0))
+}
+
+#[inline]
+fn negate_if<T: Scalar>(v: T, cond: bool) -> T {
+    if cond { -v } else { v }
+}
+
+/// 1D: a slope of ±1…±8.
+#[inline]
+fn grad1<T: Scalar>(hash: u32, x: T) -> T {
+    let h = hash & 15;
+    let g = 1.0 + (h & 7) as f32;
+    x * if h & 8 != 0 { -g } else { g }
+}
+
+/// 2D: the eight directions (±1, ±2) and (±2, ±1).
+#[inline]
+fn grad2<T: Scalar>(hash: u32, x: T, y: T) -> T {
+    let h = hash & 7;
+    let (u, v) = if h < 4 { (x, y) } else { (y, x) };
+    negate_if(u, h & 1 != 0) + negate_if(v * 2.0, h & 2 != 0)
+}
+
+/// 3D: the twelve cube-edge directions (four repeated to make sixteen).
+#[inline]
+fn grad3<T: Scalar>(hash: u32, x: T, y: T, z: T) -> T {
+    let h = hash & 15;
+    let u = if h < 8 { x } else { y };
+    let v = if h < 4 {
+        y
+    } else if h == 12 || h == 14 {
+        x
+    } else {
+        z
+    };
+    negate_if(u, h & 1 != 0) + negate_if(v, h & 2 != 0)
+}
+
+/// 4D: the thirty-two hypercube-edge directions.
+#[inline]
+fn grad4<T: Scalar>(hash: u32, x: T, y: T, z: T, w: T) -> T {
+    let h = hash & 31;
+    let u = if h < 24 { x } else { y };
+    let v = if h < 16 { y } else { z };
+    let s = if h < 8 { z } else { w };
+    negate_if(u, h & 1 != 0) + negate_if(v, h & 2 != 0) + negate_if(s, h & 4 != 0)
+}
+
+/// Byte `c` of a corner hash: the gradient choice for output component `c`.
+#[inline]
+fn byte(h: u32, c: usize) -> u32 {
+    (h >> (8 * c)) & 0xFF
+}
+
+/// The cell of one coordinate and the offset inside it, derivatives kept.
+#[inline]
+fn split<T: Scalar>(x: T) -> (i32, T) {
+    let (i, f) = floorfrac(x.value());
+    (i, x.with_value(f))
+}
+
+/// Fills the first `n` components.
+#[inline]
+fn components<T: Scalar>(n: usize, mut f: impl FnMut(usize) -> T) -> [T; 3] {
+    let mut r = [T::constant(0.0); 3];
+    for (c, slot) in r.iter_mut().enumerate().take(n) {
+        *slot = f(c);
+    }
+    r
+}
+
+/// Signed Perlin noise at `p` (1–4 coordinates), for the first `n` output components.
+pub(crate) fn perlin<T: Scalar>(p: &[T], lattice: &Lattice, n: usize) -> [T; 3] {
+    match *p {
+        [x] => perlin1(x, lattice, n),
+        [x, y] => perlin2(x, y, lattice, n),
+        [x, y, z] => perlin3(x, y, z, lattice, n),
+        [x, y, z, w] => perlin4([x, y, z, w], lattice, n),
+        _ => unreachable!("noise domains have 1 to 4 dimensions"),
+    }
+}
+
+fn perlin1<T: Scalar>(x: T, lat: &Lattice, n: usize) -> [T; 3] {
+    let (xi, fx) = split(x);
+    let u = fade(fx);
+    let h0 = lat.hash1(xi);
+    let h1 = lat.hash1(xi.wrapping_add(1));
+    let fx1 = fx - 1.0;
+    components(n, |c| {
+        lerp(grad1(byte(h0, c), fx), grad1(byte(h1, c), fx1), u) * SCALE1
+    })
+}
+
+fn perlin2<T: Scalar>(x: T, y: T, lat: &Lattice, n: usize) -> [T; 3] {
+    let (xi, fx) = split(x);
+    let (yi, fy) = split(y);
+    let (u, v) = (fade(fx), fade(fy));
+    let (xi1, yi1) = (xi.wrapping_add(1), yi.wrapping_add(1));
+    let h00 = lat.hash2(xi, yi);
+    let h10 = lat.hash2(xi1, yi);
+    let h01 = lat.hash2(xi, yi1);
+    let h11 = lat.hash2(xi1, yi1);
+    let (fx1, fy1) = (fx - 1.0, fy - 1.0);
+    components(n, |c| {
+        let g00 = grad2(byte(h00, c), fx, fy);
+        let g10 = grad2(byte(h10, c), fx1, fy);
+        let g01 = grad2(byte(h01, c), fx, fy1);
+        let g11 = grad2(byte(h11, c), fx1, fy1);
+        lerp(lerp(g00, g10, u), lerp(g01, g11, u), v) * SCALE2
+    })
+}
+
+fn perlin3<T: Scalar>(x: T, y: T, z: T, lat: &Lattice, n: usize) -> [T; 3] {
+    let (xi, fx) = split(x);
+    let (yi, fy) = split(y);
+    let (zi, fz) = split(z);
+    let (u, v, w) = (fade(fx), fade(fy), fade(fz));
+    let cell = [xi, yi, zi];
+    let frac = [fx, fy, fz];
+    // hash[k] for corner k = x + 2y + 4z.
+    let hash: [u32; 8] = std::array::from_fn(|k| {
+        let [cx, cy, cz] = corner(cell, k);
+        lat.hash3(cx, cy, cz)
+    });
+    components(n, |c| {
+        let g: [T; 8] = std::array::from_fn(|k| {
+            let [rx, ry, rz] = offsets(frac, k);
+            grad3(byte(hash[k], c), rx, ry, rz)
+        });
+        // Along z, then x, then y.
+        let xy: [T; 4] = std::array::from_fn(|k| lerp(g[k], g[k + 4], w));
+        let xx0 = lerp(xy[0], xy[1], u);
+        let xx1 = lerp(xy[2], xy[3], u);
+        lerp(xx0, xx1, v) * SCALE3
+    })
+}
+
+fn perlin4<T: Scalar>(p: [T; 4], lat: &Lattice, n: usize) -> [T; 3] {
+    let split4 = p.map(split);
+    let cell = split4.map(|(i, _)| i);
+    let frac = split4.map(|(_, f)| f);
+    let [u, v, t, s] = frac.map(fade);
+    // hash[k] for corner k = x + 2y + 4z + 8w.
+    let hash: [u32; 16] = std::array::from_fn(|k| {
+        let [cx, cy, cz, cw] = corner(cell, k);
+        lat.hash4(cx, cy, cz, cw)
+    });
+    components(n, |c| {
+        let g: [T; 16] = std::array::from_fn(|k| {
+            let [rx, ry, rz, rw] = offsets(frac, k);
+            grad4(byte(hash[k], c), rx, ry, rz, rw)
+        });
+        let r = if T::HAS_DERIVS {
+            // Along w, z, x, y.
+            let xyz: [T; 8] = std::array::from_fn(|k| lerp(g[k], g[k + 8], s));
+            let xy: [T; 4] = std::array::from_fn(|k| lerp(xyz[k], xyz[k + 4], t));
+            lerp(lerp(xy[0], xy[1], u), lerp(xy[2], xy[3], u), v)
+        } else {
+            // Along z, x, y within each w slice, then along w.
+            let slice = |o: usize| {
+                let xy: [T; 4] = std::array::from_fn(|k| lerp(g[o + k], g[o + k + 4], t));
+                lerp(lerp(xy[0], xy[1], u), lerp(xy[2], xy[3], u), v)
+            };
+            lerp(slice(0), slice(8), s)
+        };
+        r * SCALE4
+    })
+}
+
+/// Lattice corner `k` of the cell: bit `d` of `k` steps axis `d` by one.
+#[inline]
+fn corner<const N: usize>(cell: [i32; N], k: usize) -> [i32; N] {
+    std::array::from_fn(|d| cell[d].wrapping_add(((k >> d) & 1) as i32))
+}
+
+/// The offset from corner `k` to the point: `frac - 1` on the axes the corner steps.
+#[inline]
+fn offsets<T: Scalar, const N: usize>(frac: [T; N], k: usize) -> [T; N] {
+    std::array::from_fn(|d| {
+        if (k >> d) & 1 == 1 {
+            frac[d] - 1.0
+        } else {
+            frac[d]
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fade_fixes_ends_and_middle() {
+        assert_eq!(fade(0.0f32), 0.0);
+        assert_eq!(fade(1.0f32), 1.0);
+        assert_eq!(fade(0.5f32), 0.5);
+    }
+
+    #[test]
+    fn gradient_tables_are_perlins() {
+        // 1D: slopes 1..8 and their negatives.
+        let slopes: Vec<f32> = (0..16).map(|h| grad1(h, 1.0f32)).collect();
+        assert_eq!(
+            slopes,
+            [
+                1., 2., 3., 4., 5., 6., 7., 8., -1., -2., -3., -4., -5., -6., -7., -8.
+            ]
+        );
+        // 2D: read the direction back from the dot products with the axes.
+        let dirs: Vec<(f32, f32)> = (0..8)
+            .map(|h| (grad2(h, 1.0f32, 0.0), grad2(h, 0.0f32, 1.0)))
+            .collect();
+        assert_eq!(
+            dirs,
+            [
+                (1., 2.),
+                (-1., 2.),
+                (1., -2.),
+                (-1., -2.),
+                (2., 1.),
+                (2., -1.),
+                (-2., 1.),
+                (-2., -1.)
+            ]
+        );
+        // 3D: every direction is a cube edge midpoint (two ±1, one 0).
+        for h in 0..16 {
+            let g = [
+                grad3(h, 1.0f32, 0.0, 0.0),
+                grad3(h, 0.0f32, 1.0, 0.0),
+                grad3(h, 0.0f32, 0.0, 1.0),
+            ];
+            assert_eq!(g.iter().filter(|c| c.abs() == 1.0).count(), 2, "{h}: {g:?}");
+            assert_eq!(g.iter().filter(|c| **c == 0.0).count(), 1, "{h}: {g:?}");
+        }
+        // 4D: three ±1 and one 0, all 32 distinct.
+        let mut seen = std::collections::HashSet::new();
+        for h in 0..32 {
+            let g: [f32; 4] = std::array::from_fn(|d| {
+                let mut e = [0.0f32; 4];
+                e[d] = 1.0;
+                grad4(h, e[0], e[1], e[2], e[3])
+            });
+            assert_eq!(g.iter().filter(|c| c.abs() == 1.0).count(), 3, "{h}: {g:?}");
+            assert!(seen.insert(g.map(f32::to_bits)));
+        }
+    }
+}
