@@ -115,7 +115,10 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return;
         }
-        if self.stack_size <= INLINE_STACK {
+        // The stack is zeroed on every call: the smallest that fits is the cheapest.
+        if self.stack_size <= INLINE_STACK / 2 {
+            self.closest_with(&mut [0; INLINE_STACK / 2], ray, tmax, leaf);
+        } else if self.stack_size <= INLINE_STACK {
             self.closest_with(&mut [0; INLINE_STACK], ray, tmax, leaf);
         } else {
             self.closest_with(&mut vec![0; self.stack_size], ray, tmax, leaf);
@@ -216,7 +219,9 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return false;
         }
-        if self.stack_size < INLINE_STACK {
+        if self.stack_size < INLINE_STACK / 2 {
+            self.any_with(&mut [0; INLINE_STACK / 2], ray, tmax, leaf)
+        } else if self.stack_size < INLINE_STACK {
             self.any_with(&mut [0; INLINE_STACK], ray, tmax, leaf)
         } else {
             self.any_with(&mut vec![0; self.stack_size + 1], ray, tmax, leaf)
