@@ -164,7 +164,8 @@ fn main() {
         ]),
     );
 
-    let edits: [(&str, &dyn Fn(&Context)); 3] = [
+    type Edit<'a> = (&'a str, &'a dyn Fn(&Context));
+    let edits: [Edit; 3] = [
         ("move the cube", &|c| {
             c.set_attribute(
                 "cube_xf",

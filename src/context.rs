@@ -392,9 +392,12 @@ impl<'a> Context<'a> {
             .filter(|a| a.name() != "action" && a.name() != "callback")
             .collect();
         args.push(Arg::string("action", &[action.as_str()]));
-        let interactive = arg::find(&args, "interactive")
-            .and_then(|a| a.as_i32())
-            .is_some_and(|v| v.first().is_some_and(|&x| x != 0));
+        let flag = |name: &str| {
+            arg::find(&args, name)
+                .and_then(|a| a.as_i32())
+                .is_some_and(|v| v.first().is_some_and(|&x| x != 0))
+        };
+        let (interactive, progressive) = (flag("interactive"), flag("progressive"));
         let weak = Arc::downgrade(&self.inner);
         let handler = self.inner.handler.clone();
         let (join, restart, refused) = {
@@ -405,8 +408,13 @@ impl<'a> Context<'a> {
                     match action {
                         Action::Start => {
                             scene.engine.synchronize();
-                            let started =
-                                scene.start(weak.clone(), handler.clone(), interactive, status);
+                            let started = scene.start(
+                                weak.clone(),
+                                handler.clone(),
+                                interactive,
+                                progressive,
+                                status,
+                            );
                             (None, false, !started)
                         }
                         Action::Synchronize => {

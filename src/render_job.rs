@@ -21,6 +21,8 @@ pub(crate) struct Scene {
     job: Option<Job>,
     /// Set by an interactive `start`, cleared by `stop`: edits restart the render.
     interactive: bool,
+    /// Passes of increasing samples; interactive renders always are.
+    progressive: bool,
     callback: Option<StatusCallback>,
 }
 
@@ -38,6 +40,7 @@ impl Scene {
             renderer: Arc::new(Mutex::new(Renderer::new())),
             job: None,
             interactive: false,
+            progressive: false,
             callback: None,
         }
     }
@@ -54,12 +57,14 @@ impl Scene {
         inner: Weak<Inner>,
         handler: Arc<Handler>,
         interactive: bool,
+        progressive: bool,
         callback: Option<StatusCallback>,
     ) -> bool {
         if self.running() {
             return false;
         }
         self.interactive = interactive;
+        self.progressive = progressive || interactive;
         if callback.is_some() {
             self.callback = callback;
         }
@@ -69,7 +74,7 @@ impl Scene {
 
     fn spawn(&mut self, inner: Weak<Inner>, handler: Arc<Handler>) {
         let snapshot = self.engine.snapshot();
-        let control = Arc::new(FrameControl::new());
+        let control = Arc::new(FrameControl::new().with_progressive(self.progressive));
         let (renderer, snap, ctl) = (self.renderer.clone(), snapshot.clone(), control.clone());
         let (callback, interactive) = (self.callback.clone(), self.interactive);
         let thread = std::thread::Builder::new()

@@ -307,3 +307,68 @@ fn an_interactive_frame_after_edits_equals_the_final_scene_from_scratch() {
     );
     assert!(ears.take().is_empty());
 }
+
+/// Writes per bucket rectangle, and the final image, seen by a `ferris_f32` driver.
+type Seen = Arc<Mutex<(std::collections::HashMap<(usize, usize), usize>, Vec<f32>)>>;
+
+fn callback_driver(ctx: &Context) -> Seen {
+    let seen: Seen = Arc::default();
+    let s = seen.clone();
+    let write = nodal::output::WriteCallback::<f32>::new(
+        move |_: &str, w, _h, x0, x1, y0, y1, f: &nodal::output::PixelFormat, data: &[f32]| {
+            let mut s = s.lock().unwrap_or_else(|e| e.into_inner());
+            *s.0.entry((x0, y0)).or_default() += 1;
+            if s.1.is_empty() {
+                s.1 = vec![0.0; w * w];
+            }
+            let c = f.channels();
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    s.1[y * w + x] = data[((y - y0) * (x1 - x0) + (x - x0)) * c];
+                }
+            }
+            nodal::output::Error::None
+        },
+    );
+    ctx.set_attribute(
+        "drv",
+        &[
+            nodal::string!("drivername", nodal::output::FERRIS_F32),
+            nodal::callback!("callback.write", write),
+        ],
+    );
+    seen
+}
+
+#[test]
+fn progressive_renders_preview_and_passes_to_updating_drivers_and_ends_at_the_full_image() {
+    let ears = Ears::default();
+    let ctx = context(&ears);
+    scene(&ctx, &out("unused.exr"), 512, 4);
+    let seen = callback_driver(&ctx);
+    ctx.render_control(Action::Start, Some(&[nodal::i32!("progressive", 1)]));
+    ctx.render_control(Action::Wait, None);
+    let (writes, image) = seen.lock().unwrap().clone();
+    // 32-px buckets over 512²: 256 buckets; before any measurement the renderer assumes a
+    // microsecond a sample, so 512² samples (about 0.26 s) get a coarse preview first, then
+    // passes of 1, 1 and 2 samples.
+    assert_eq!(writes.len(), 256);
+    assert!(
+        writes.values().all(|&n| n == 4),
+        "{:?}",
+        writes.values().collect::<std::collections::BTreeSet<_>>()
+    );
+
+    let plain = context(&ears);
+    scene(&plain, &out("unused2.exr"), 512, 4);
+    let seen2 = callback_driver(&plain);
+    plain.render_control(Action::Start, None);
+    plain.render_control(Action::Wait, None);
+    let (writes2, image2) = seen2.lock().unwrap().clone();
+    assert!(writes2.values().all(|&n| n == 1));
+    assert_eq!(
+        image.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        image2.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    assert!(ears.take().is_empty());
+}

@@ -6,6 +6,9 @@ use std::sync::{Condvar, Mutex};
 
 #[derive(Default, Debug)]
 pub struct FrameControl {
+    /// Render in passes of increasing samples (after a coarse preview when the frame is
+    /// slow), showing each pass on the drivers that take updates.
+    progressive: bool,
     stopped: AtomicBool,
     suspended: Mutex<bool>,
     resumed: Condvar,
@@ -14,6 +17,15 @@ pub struct FrameControl {
 impl FrameControl {
     pub fn new() -> FrameControl {
         FrameControl::default()
+    }
+
+    pub fn with_progressive(mut self, progressive: bool) -> FrameControl {
+        self.progressive = progressive;
+        self
+    }
+
+    pub fn is_progressive(&self) -> bool {
+        self.progressive
     }
 
     /// Ends the frame at the next bucket; a suspended frame wakes up to end.

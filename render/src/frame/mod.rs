@@ -8,12 +8,14 @@
 //! - [`options`]: `.global` settings.
 //! - [`renderer`]: BLAS/TLAS kept across frames, the parallel tile loop.
 //! - [`control`]: stopping and suspending a frame from another thread.
+//! - [`passes`]: progressive passes and the coarse preview's resolution divider.
 
 pub mod builtin;
 pub mod control;
 pub mod geometry;
 pub mod options;
 pub mod params;
+pub mod passes;
 pub mod renderer;
 pub mod sampler;
 pub mod view;

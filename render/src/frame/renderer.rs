@@ -6,9 +6,11 @@ use super::control::FrameControl;
 use super::geometry::{Prepared, prepare};
 use super::options::RenderOptions;
 use super::params::i32_1;
+use super::passes;
 use super::sampler::{frame_seed, pixel_sample};
 use super::view::{ViewSetup, setup};
 use crate::accel::{Blas, BuildQuality, Instance, Ray, Scene, TlasUpdate};
+use crate::camera::PixelRect;
 use crate::film::{Film, quantize};
 use crate::mesh::shading_normal;
 use crate::output::VariableSource;
@@ -62,6 +64,8 @@ pub struct Renderer {
     instances: Vec<Option<InstanceInfo>>,
     /// Messages already given, so a problem is reported once, not every frame.
     said: HashSet<String>,
+    /// Wall time per camera sample of the last frame: sizes the next progressive preview.
+    seconds_per_sample: f64,
 }
 
 impl Default for Renderer {
@@ -100,6 +104,8 @@ impl Renderer {
             next_slot: 0,
             instances: Vec::new(),
             said: HashSet::new(),
+            // Before any measurement: about a million samples a second.
+            seconds_per_sample: 1e-6,
         }
     }
 
@@ -394,12 +400,15 @@ impl Renderer {
         let total: u64 = views
             .iter()
             .map(|(v, _)| {
-                v.screen
+                let passes = passes::sample_passes(v.screen.oversampling, control.is_progressive());
+                (v.screen
                     .buckets(options.bucket_size, options.bucket_order)
-                    .len() as u64
+                    .len()
+                    * passes.len()) as u64
             })
             .sum();
         let done = AtomicU64::new(0);
+        let started = std::time::Instant::now();
         for (view, static_pattern) in views {
             let seed = frame_seed(options.frame, static_pattern);
             for l in &view.layers {
@@ -435,7 +444,49 @@ impl Renderer {
             }
         }
         out.stopped = control.is_stopped();
+        if out.camera_rays > 0 && !out.stopped {
+            self.seconds_per_sample = started.elapsed().as_secs_f64() / out.camera_rays as f64;
+        }
         out
+    }
+
+    /// Traces the camera ray through `raster` and hands each layer's values to `put`.
+    fn sample(
+        &self,
+        camera: &crate::camera::Camera,
+        raster: glam::DVec2,
+        layers: &[crate::output::OutputLayer],
+        kinds: &[Option<Builtin>],
+        values: &mut Vec<f32>,
+        mut put: impl FnMut(usize, &[f32]),
+    ) {
+        let cr = camera.generate_ray(raster);
+        let ray = Ray {
+            origin: cr.origin,
+            dir: cr.direction,
+            tmin: cr.tmin,
+            tmax: cr.tmax,
+        };
+        let hit = self.scene.intersect_filtered(&ray, |id| {
+            self.instances
+                .get(id as usize)
+                .and_then(Option::as_ref)
+                .is_none_or(|i| i.camera_visible)
+        });
+        let surface = hit.map(|h| self.surface(&h, camera.depth(h.p_world)));
+        for (li, l) in layers.iter().enumerate() {
+            let channels = l.channel_count();
+            values.resize(channels, 0.0);
+            let comps = l.layer_type.components().min(channels);
+            match kinds[li] {
+                Some(b) => eval(b, surface.as_ref(), &mut values[..comps]),
+                None => values[..comps].fill(0.0),
+            }
+            if l.with_alpha && channels > comps {
+                values[comps] = if surface.is_some() { 1.0 } else { 0.0 };
+            }
+            put(li, values);
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -482,86 +533,133 @@ impl Renderer {
         let buckets = screen.buckets(options.bucket_size, options.bucket_order);
         let rays = AtomicU64::new(0);
         let errors = Mutex::new(Vec::new());
-        pool.install(|| {
-            buckets.par_iter().for_each(|&rect| {
-                if !control.proceed() {
-                    return;
+        let updates = drivers
+            .iter()
+            .any(|d| d.lock().is_ok_and(|d| d.driver.takes_updates()));
+        let write = |rect: PixelRect, data: &[crate::film::PixelData], last: bool| {
+            for d in &drivers {
+                let Ok(mut d) = d.lock() else { continue };
+                if !last && !d.driver.takes_updates() {
+                    continue;
                 }
-                let mut tile = match film.lock() {
-                    Ok(f) => f.tile(rect),
-                    Err(_) => return,
-                };
-                let mut values = vec![0.0f32; 8];
-                let mut n = 0u64;
-                for (x, y) in tile.sample_region().pixels() {
-                    for i in 0..screen.oversampling {
-                        let raster = pixel_sample(x, y, i, seed);
-                        let cr = camera.generate_ray(raster);
-                        let ray = Ray {
-                            origin: cr.origin,
-                            dir: cr.direction,
-                            tmin: cr.tmin,
-                            tmax: cr.tmax,
-                        };
-                        let hit = self.scene.intersect_filtered(&ray, |id| {
-                            self.instances
-                                .get(id as usize)
-                                .and_then(Option::as_ref)
-                                .is_none_or(|i| i.camera_visible)
-                        });
-                        n += 1;
-                        let surface = hit.map(|h| self.surface(&h, camera.depth(h.p_world)));
-                        for (li, l) in layers.iter().enumerate() {
-                            let channels = l.channel_count();
-                            values.resize(channels, 0.0);
-                            let comps = l.layer_type.components().min(channels);
-                            match kinds[li] {
-                                Some(b) => eval(b, surface.as_ref(), &mut values[..comps]),
-                                None => values[..comps].fill(0.0),
-                            }
-                            if l.with_alpha && channels > comps {
-                                values[comps] = if surface.is_some() { 1.0 } else { 0.0 };
-                            }
-                            tile.splat(li, raster, &values);
+                let own: Vec<crate::film::PixelData> =
+                    d.layers.iter().map(|&li| data[li].clone()).collect();
+                if let Err(e) = d.driver.write(rect, &own)
+                    && let Ok(mut errs) = errors.lock()
+                {
+                    errs.push(format!("{name}: outputdriver \"{}\": {e:?}", d.handle));
+                }
+            }
+        };
+        let quantized =
+            |rect: PixelRect, values: &dyn Fn(usize) -> Vec<f32>| -> Vec<crate::film::PixelData> {
+                layers
+                    .iter()
+                    .enumerate()
+                    .map(|(li, l)| {
+                        quantize(
+                            l.format,
+                            rect,
+                            l.channel_count(),
+                            &values(li),
+                            l.dither(li as u32),
+                        )
+                    })
+                    .collect()
+            };
+        let progressive = control.is_progressive();
+        // A coarse first look, for the drivers that show updates, when a full-resolution
+        // pass would take longer than an update should.
+        let window = screen.data_window();
+        let divider = if progressive && updates {
+            passes::preview_divider(window.width(), window.height(), self.seconds_per_sample)
+        } else {
+            1
+        };
+        if divider > 1 {
+            pool.install(|| {
+                buckets.par_iter().for_each(|&rect| {
+                    if !control.proceed() {
+                        return;
+                    }
+                    let mut img: Vec<Vec<f32>> = layers
+                        .iter()
+                        .map(|l| vec![0.0; rect.area() as usize * l.channel_count()])
+                        .collect();
+                    let mut values = Vec::new();
+                    let d = divider as i32;
+                    let mut by = rect.y0.div_euclid(d) * d;
+                    while by < rect.y1 {
+                        let mut bx = rect.x0.div_euclid(d) * d;
+                        while bx < rect.x1 {
+                            let c = |v: i32, lo: i32, hi: i32| (v + d / 2).clamp(lo, hi - 1);
+                            let raster = glam::DVec2::new(
+                                f64::from(c(bx, rect.x0, rect.x1)) + 0.5,
+                                f64::from(c(by, rect.y0, rect.y1)) + 0.5,
+                            );
+                            self.sample(&camera, raster, &layers, &kinds, &mut values, |li, v| {
+                                let ch = v.len();
+                                for y in by.max(rect.y0)..(by + d).min(rect.y1) {
+                                    for x in bx.max(rect.x0)..(bx + d).min(rect.x1) {
+                                        let i = ((y - rect.y0) * rect.width() as i32
+                                            + (x - rect.x0))
+                                            as usize
+                                            * ch;
+                                        img[li][i..i + ch].copy_from_slice(v);
+                                    }
+                                }
+                            });
+                            rays.fetch_add(1, Ordering::Relaxed);
+                            bx += d;
+                        }
+                        by += d;
+                    }
+                    write(rect, &quantized(rect, &|li| img[li].clone()), false);
+                });
+            });
+        }
+        let passes = passes::sample_passes(screen.oversampling, progressive);
+        for (pass, &(first, count)) in passes.iter().enumerate() {
+            let last = pass + 1 == passes.len();
+            pool.install(|| {
+                buckets.par_iter().for_each(|&rect| {
+                    if !control.proceed() {
+                        return;
+                    }
+                    let mut tile = match film.lock() {
+                        Ok(f) => f.tile(rect),
+                        Err(_) => return,
+                    };
+                    let mut values = Vec::new();
+                    let mut n = 0u64;
+                    for (x, y) in tile.sample_region().pixels() {
+                        for i in first..first + count {
+                            let raster = pixel_sample(x, y, i, seed);
+                            self.sample(&camera, raster, &layers, &kinds, &mut values, |li, v| {
+                                tile.splat(li, raster, v)
+                            });
+                            n += 1;
                         }
                     }
-                }
-                rays.fetch_add(n, Ordering::Relaxed);
-                let data: Vec<(usize, crate::film::PixelData)> = {
-                    let Ok(mut f) = film.lock() else { return };
-                    f.merge(&tile);
-                    (0..layers.len())
-                        .map(|li| {
-                            let l = &layers[li];
-                            (
-                                li,
-                                quantize(
-                                    l.format,
-                                    rect,
-                                    l.channel_count(),
-                                    &f.resolve(li, rect),
-                                    l.dither(li as u32),
-                                ),
-                            )
-                        })
-                        .collect()
-                };
-                for d in &drivers {
-                    let Ok(mut d) = d.lock() else { continue };
-                    let own: Vec<crate::film::PixelData> =
-                        d.layers.iter().map(|&li| data[li].1.clone()).collect();
-                    if let Err(e) = d.driver.write(rect, &own)
-                        && let Ok(mut errs) = errors.lock()
-                    {
-                        errs.push(format!("{name}: outputdriver \"{}\": {e:?}", d.handle));
+                    rays.fetch_add(n, Ordering::Relaxed);
+                    let data = {
+                        let Ok(mut f) = film.lock() else { return };
+                        f.merge(&tile);
+                        (last || updates).then(|| quantized(rect, &|li| f.resolve(li, rect)))
+                    };
+                    if let Some(data) = data {
+                        write(rect, &data, last);
                     }
-                }
-                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(p) = progress {
-                    p(k, total);
-                }
+                    let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if let Some(p) = progress {
+                        p(k, total);
+                    }
+                });
             });
-        });
+            if control.is_stopped() {
+                break;
+            }
+        }
         for d in &drivers {
             let Ok(mut d) = d.lock() else { continue };
             if let Err(e) = d.driver.finish() {

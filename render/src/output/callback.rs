@@ -360,6 +360,11 @@ impl<T: PixelType> OutputDriver for CallbackDriver<T> {
         refused("write", e)
     }
 
+    /// An application shows the image as it refines.
+    fn takes_updates(&self) -> bool {
+        true
+    }
+
     fn finish(&mut self) -> Result<(), DriverError> {
         let Some((format, [w, h])) = self.state.take() else {
             return Err(DriverError::State("finish before open"));

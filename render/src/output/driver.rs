@@ -66,6 +66,12 @@ pub trait OutputDriver: Send {
 
     /// Completes the image. Pixels never written are left as zeros.
     fn finish(&mut self) -> Result<(), DriverError>;
+
+    /// Whether the driver shows every progressive pass (writing a bucket again), or only
+    /// takes the final pixels (files write each pixel once).
+    fn takes_updates(&self) -> bool {
+        false
+    }
 }
 
 /// Checks a `write` against the opened image; shared by the drivers.
