@@ -398,6 +398,12 @@ impl<'a> Context<'a> {
                 .is_some_and(|v| v.first().is_some_and(|&x| x != 0))
         };
         let (interactive, progressive) = (flag("interactive"), flag("progressive"));
+        let frame = arg::find(&args, "frame").and_then(|a| match a.values() {
+            nodal_nsi::Values::I32(v) => v.first().map(|&f| f64::from(f)),
+            nodal_nsi::Values::F32(v) => v.first().map(|&f| f64::from(f)),
+            nodal_nsi::Values::F64(v) => v.first().copied(),
+            _ => None,
+        });
         let weak = Arc::downgrade(&self.inner);
         let handler = self.inner.handler.clone();
         let (join, restart, refused) = {
@@ -413,6 +419,7 @@ impl<'a> Context<'a> {
                                 handler.clone(),
                                 interactive,
                                 progressive,
+                                frame,
                                 status,
                             );
                             (None, false, !started)

@@ -23,6 +23,8 @@ pub(crate) struct Scene {
     interactive: bool,
     /// Passes of increasing samples; interactive renders always are.
     progressive: bool,
+    /// `frame` of the last `start`.
+    frame: Option<f64>,
     callback: Option<StatusCallback>,
 }
 
@@ -41,6 +43,7 @@ impl Scene {
             job: None,
             interactive: false,
             progressive: false,
+            frame: None,
             callback: None,
         }
     }
@@ -52,17 +55,20 @@ impl Scene {
     }
 
     /// Starts a frame of the scene as last synchronized, in the background.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn start(
         &mut self,
         inner: Weak<Inner>,
         handler: Arc<Handler>,
         interactive: bool,
         progressive: bool,
+        frame: Option<f64>,
         callback: Option<StatusCallback>,
     ) -> bool {
         if self.running() {
             return false;
         }
+        self.frame = frame;
         self.interactive = interactive;
         self.progressive = progressive || interactive;
         if callback.is_some() {
@@ -74,7 +80,11 @@ impl Scene {
 
     fn spawn(&mut self, inner: Weak<Inner>, handler: Arc<Handler>) {
         let snapshot = self.engine.snapshot();
-        let control = Arc::new(FrameControl::new().with_progressive(self.progressive));
+        let control = Arc::new(
+            FrameControl::new()
+                .with_progressive(self.progressive)
+                .with_frame(self.frame),
+        );
         let (renderer, snap, ctl) = (self.renderer.clone(), snapshot.clone(), control.clone());
         let (callback, interactive) = (self.callback.clone(), self.interactive);
         let thread = std::thread::Builder::new()

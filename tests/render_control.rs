@@ -372,3 +372,19 @@ fn progressive_renders_preview_and_passes_to_updating_drivers_and_ends_at_the_fu
     );
     assert!(ears.take().is_empty());
 }
+
+#[test]
+fn the_frame_number_seeds_the_sampling_pattern() {
+    let ears = Ears::default();
+    let render = |frame: i32| {
+        let ctx = context(&ears);
+        let image = out(&format!("frame{frame}.exr"));
+        scene(&ctx, &image, 16, 2);
+        ctx.render_control(Action::Start, Some(&[nodal::i32!("frame", frame)]));
+        ctx.render_control(Action::Wait, None);
+        alpha(&image)
+    };
+    // The quad's edges fall inside pixels, whose coverage depends on where samples land.
+    assert_eq!(render(1), render(1));
+    assert_ne!(render(1), render(2));
+}

@@ -9,6 +9,9 @@ pub struct FrameControl {
     /// Render in passes of increasing samples (after a coarse preview when the frame is
     /// slow), showing each pass on the drivers that take updates.
     progressive: bool,
+    /// `RenderControl` `frame`: the frame number, which seeds the sampling pattern in place
+    /// of `.global` `frame`.
+    frame: Option<f64>,
     stopped: AtomicBool,
     suspended: Mutex<bool>,
     resumed: Condvar,
@@ -26,6 +29,15 @@ impl FrameControl {
 
     pub fn is_progressive(&self) -> bool {
         self.progressive
+    }
+
+    pub fn with_frame(mut self, frame: Option<f64>) -> FrameControl {
+        self.frame = frame;
+        self
+    }
+
+    pub fn frame(&self) -> Option<f64> {
+        self.frame
     }
 
     /// Ends the frame at the next bucket; a suspended frame wakes up to end.

@@ -410,7 +410,7 @@ impl Renderer {
         let done = AtomicU64::new(0);
         let started = std::time::Instant::now();
         for (view, static_pattern) in views {
-            let seed = frame_seed(options.frame, static_pattern);
+            let seed = frame_seed(control.frame().unwrap_or(options.frame), static_pattern);
             for l in &view.layers {
                 if !matches!(l.variable_source, VariableSource::Builtin)
                     || Builtin::parse(&l.variable_name).is_none()
