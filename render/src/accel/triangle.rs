@@ -117,12 +117,15 @@ impl TriRay {
             std::mem::swap(&mut kx, &mut ky);
         }
         let o = org.to_array();
+        // One division: the shear need not be the correctly rounded quotient, only the
+        // same for every triangle the ray meets, which any per-ray constant is.
+        let sz = 1.0 / d[kz];
         TriRay {
             k: [kx, ky, kz],
             org: [o[kx], o[ky], o[kz]].map(Vec4::splat),
-            sx: Vec4::splat(d[kx] / d[kz]),
-            sy: Vec4::splat(d[ky] / d[kz]),
-            sz: Vec4::splat(1.0 / d[kz]),
+            sx: Vec4::splat(d[kx] * sz),
+            sy: Vec4::splat(d[ky] * sz),
+            sz: Vec4::splat(sz),
         }
     }
 
