@@ -2,7 +2,9 @@
 //! `phashnoise` wrap their input coordinates.
 //!
 //! A period is floored to an integer and raised to at least 1. So a period of 0 (or any
-//! value below 1, or NaN) means period 1, not "not periodic": OSL has no such escape.
+//! value below 1) means period 1, not "not periodic": OSL has no such escape. A NaN period
+//! is 1 for Perlin noise (its integer conversion saturates) but, for cell and hash noise,
+//! makes the wrapped coordinate NaN, as OSL's float arithmetic does.
 
 use super::hash::{ifloor, inthash1, inthash2, inthash3, inthash4};
 
