@@ -181,6 +181,9 @@ impl Engine {
         let mut unviewed_screens = Vec::new();
         let mut q = self.world.query::<(Entity, &crate::node::Node)>();
         for (e, n) in q.iter(&self.world) {
+            if n.ty != NodeType::Screen {
+                continue;
+            }
             let has_layers = !incoming(&self.world, e, Some(b"outputlayers")).is_empty();
             let viewed = crate::connection::outgoing(&self.world, e, Some(b"screens"))
                 .iter()
@@ -188,7 +191,7 @@ impl Engine {
                     self.paths.is_reachable(l.to)
                         && self.type_of(l.to).is_some_and(NodeType::is_camera)
                 });
-            if n.ty == NodeType::Screen && has_layers && !viewed {
+            if has_layers && !viewed {
                 unviewed_screens.push(n.handle.clone());
             }
         }

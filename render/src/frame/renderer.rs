@@ -33,6 +33,10 @@ struct GeometrySlot {
 
 #[derive(Clone)]
 struct InstanceInfo {
+    /// What it was made from: unchanged `Arc`s (the engine shares them between snapshots)
+    /// mean an unchanged instance, which is then not recomputed.
+    world: Arc<nodal_engine::xform::Motion>,
+    attributes: Arc<nodal_engine::resolve::ResolvedSet>,
     slot: u32,
     transform: DMat4,
     /// Object-to-world for normals: the inverse transpose.
@@ -66,6 +70,7 @@ pub struct Renderer {
     said: HashSet<String>,
     /// Wall time per camera sample of the last frame: sizes the next progressive preview.
     seconds_per_sample: f64,
+    pool: Option<(usize, Arc<rayon::ThreadPool>)>,
 }
 
 impl Default for Renderer {
@@ -106,6 +111,7 @@ impl Renderer {
             said: HashSet::new(),
             // Before any measurement: about a million samples a second.
             seconds_per_sample: 1e-6,
+            pool: None,
         }
     }
 
@@ -145,9 +151,19 @@ impl Renderer {
             }
         }
         for (i, inst) in snap.instances.iter().enumerate() {
-            let info = slots[inst.geometry]
-                .as_ref()
-                .map(|p| self.instance_info(inst, &snap.geometries[inst.geometry], p));
+            let old = self.instances.get(i).and_then(Option::as_ref);
+            let info = slots[inst.geometry].as_ref().map(|p| match old {
+                Some(o)
+                    if o.slot == p.0
+                        && Arc::ptr_eq(&o.prepared, &p.1)
+                        && Arc::ptr_eq(&o.world, &inst.world)
+                        && Arc::ptr_eq(&o.attributes, &inst.attributes)
+                        && o.id == inst.id =>
+                {
+                    o.clone()
+                }
+                _ => self.instance_info(inst, &snap.geometries[inst.geometry], p),
+            });
             let same = match (self.instances.get(i).and_then(Option::as_ref), &info) {
                 (Some(a), Some(b)) => a.slot == b.slot && a.transform == b.transform,
                 (None, None) => true,
@@ -282,6 +298,8 @@ impl Renderer {
         let camera_visible =
             effective(&inst.attributes, "visibility.camera", &[]).is_none_or(|w| truthy(&w.value));
         InstanceInfo {
+            world: inst.world.clone(),
+            attributes: inst.attributes.clone(),
             slot: *slot,
             transform,
             normal,
@@ -382,11 +400,25 @@ impl Renderer {
                     .into(),
             );
         }
-        let pool = match rayon::ThreadPoolBuilder::new()
-            .num_threads(options.threads)
-            .build()
-        {
-            Ok(p) => p,
+        // The pool lives across frames: starting threads for every frame of an
+        // interactive session would cost more than a small frame.
+        let cached = self
+            .pool
+            .as_ref()
+            .filter(|(n, _)| *n == options.threads)
+            .map(|(_, p)| p.clone());
+        let built = match cached {
+            Some(p) => Ok(p),
+            None => rayon::ThreadPoolBuilder::new()
+                .num_threads(options.threads)
+                .build()
+                .map(Arc::new),
+        };
+        let pool = match built {
+            Ok(p) => {
+                self.pool = Some((options.threads, p.clone()));
+                p
+            }
             Err(e) => {
                 self.say(
                     report,
