@@ -178,3 +178,81 @@ Create "lonely" "screen"
     assert_eq!(snap.views.len(), 1);
     assert!(snap.unviewed_screens.is_empty());
 }
+
+#[test]
+fn curves_and_particles_are_validated_like_meshes() {
+    let (mut e, c) = engine(
+        r#"
+Create "hair" "curves"
+SetAttribute "hair" "nvertices" "int" 1 4 "P" "point" 8 [0 0 0 0 1 0 0 2 0 0 3 0  1 0 0 1 1 0 1 2 0 1 3 0]
+  "width" "float" 1 0.1
+Connect "hair" "" ".root" "objects"
+Create "dots" "particles"
+SetAttribute "dots" "P" "point" 2 [0 0 0 1 1 1] "width" "float" 2 [0.1 0.2]
+Connect "dots" "" ".root" "objects"
+"#,
+    );
+    assert!(c.take().is_empty());
+    assert_eq!(e.instances().len(), 2);
+    let snap = e.snapshot();
+    let curves = snap.geometries.iter().find_map(|g| match &*g.decl {
+        nodal_engine::geometry::GeometryDecl::Curves(c) => Some(c.clone()),
+        _ => None,
+    });
+    assert_eq!(
+        curves.expect("curves decoded").nvertices.to_vec(),
+        vec![4, 4]
+    );
+
+    // Broken: 7 points are not whole curves of 4; linear curves of 1 vertex; a width per
+    // particle that does not match.
+    for (edit, needle, left) in [
+        (
+            r#"SetAttribute "hair" "P" "point" 7 [0 0 0 0 1 0 0 2 0 0 3 0 1 0 0 1 1 0 1 2 0]"#,
+            "whole number of curves",
+            1,
+        ),
+        (
+            r#"SetAttribute "hair" "P" "point" 2 [0 0 0 1 0 0] "nvertices" "int" 2 [1 1] "basis" "string" 1 "linear""#,
+            "needs at least 2",
+            1,
+        ),
+        (
+            r#"SetAttribute "dots" "width" "float" 3 [1 2 3]"#,
+            "one per particle (2)",
+            0,
+        ),
+    ] {
+        read_stream(edit.as_bytes(), "edit", &mut e, &*c);
+        e.synchronize();
+        let d = c.take();
+        assert_eq!(d.len(), 1, "{edit}: {d:?}");
+        assert_eq!(d[0].code, nodal_nsi::Code::INVALID_GEOMETRY);
+        assert!(d[0].message.contains(needle), "{}", d[0].message);
+        assert_eq!(
+            e.instances().len(),
+            left,
+            "broken geometry is skipped, the rest stays"
+        );
+        e.synchronize();
+        assert!(c.take().is_empty(), "reported once");
+    }
+    read_stream(
+        &br#"SetAttribute "dots" "width" "float" 1 0.5"#[..],
+        "fix",
+        &mut e,
+        &*c,
+    );
+    let r = e.synchronize();
+    assert_eq!(r.blas_build, vec![nodal_nsi::NsiStr::from("dots")]);
+    assert_eq!(e.instances().len(), 1);
+    read_stream(
+        &br#"SetAttribute "hair" "nvertices" "int" 1 2"#[..],
+        "fix",
+        &mut e,
+        &*c,
+    );
+    e.synchronize();
+    assert!(c.take().is_empty());
+    assert_eq!(e.instances().len(), 2);
+}
