@@ -245,3 +245,53 @@ proptest! {
         check_face(&rings, &place, clockwise, shuffle)?;
     }
 }
+
+#[test]
+fn a_twenty_thousand_vertex_star_is_covered_exactly() {
+    // Big enough for the z-order hash; concave everywhere.
+    let n = 20_000;
+    let ring: Vec<DVec2> = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            DVec2::from_angle(a) * if i % 2 == 0 { 1.0 } else { 0.7 }
+        })
+        .collect();
+    let place = Placement {
+        rotation: DQuat::from_rotation_x(0.3),
+        offset: DVec3::new(5.0, -2.0, 1.0),
+        scale: 10.0,
+    };
+    check_face(&[ring], &place, false, 7).unwrap();
+}
+
+#[test]
+fn a_random_tangle_of_points_terminates_without_panicking() {
+    // 3000 points in random order as one face: it crosses itself everywhere, so the
+    // clipper can only cover part of it; it must stop, and keep only front-facing
+    // triangles.
+    let mut s = 0x2545_F491_4F6C_DD1Du64;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f32 / (1u64 << 53) as f32
+    };
+    let positions: Vec<f32> = (0..3000).flat_map(|_| [next(), next(), 0.0]).collect();
+    let m = triangulate(&PolygonMesh {
+        positions: &positions,
+        nvertices: &[3000],
+        ..PolygonMesh::default()
+    });
+    assert_eq!(m.dropped.total(), 0);
+    assert!(m.len() <= 2998);
+    let p = |i: u32| {
+        let i = i as usize * 3;
+        DVec2::new(positions[i] as f64, positions[i + 1] as f64)
+    };
+    // Front-facing means turning like the whole ring (its Newell normal).
+    let ring: f64 = (0..3000u32).map(|i| p(i).perp_dot(p((i + 1) % 3000))).sum();
+    for t in &m.triangles {
+        let area = (p(t[1]) - p(t[0])).perp_dot(p(t[2]) - p(t[0]));
+        assert!(area * ring > 0.0, "triangle {t:?} faces the back");
+    }
+}
