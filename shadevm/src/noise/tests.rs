@@ -5,6 +5,8 @@
 //! * `src/liboslnoise/oslnoise_test.cpp`: OSL's unit-test tables for `snoise`, `vsnoise`,
 //!   `cellnoise`, `vcellnoise`, `hashnoise` and `vhashnoise`, printed with `%g` (six
 //!   significant digits). Ours must print the same.
+//! * Saturated inputs and odd periods, printed by OSL 1.14.7 in Cycles with `%.9g` (the
+//!   harness of `tests/data/gen_osl_noise.py`, which covers ordinary inputs wholesale).
 
 use super::*;
 
@@ -255,4 +257,34 @@ fn perlin_is_zero_on_the_lattice_and_the_scales_are_oslss() {
         let x = n as f32 + 0.5;
         assert_eq!(snoise(x), (0.5 * g0 * 0.5 + -0.5 * g1 * 0.5) * 0.25, "{x}");
     }
+}
+
+#[test]
+fn saturated_and_periodic_edge_cases_match_osl() {
+    // Printed by OSL 1.14.7 in Cycles (the harness of tests/data/gen_osl_noise.py), %.9g.
+    let int_min_cell = 0.902607918f32;
+    for x in [
+        3.0e9f32,
+        -3.0e9,
+        1.0e30,
+        2_147_483_648.0,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+    ] {
+        assert_eq!(cellnoise(x), int_min_cell, "cellnoise({x})");
+    }
+    // A period of 0, NaN or inf is 1 for Perlin noise.
+    for period in [0.0f32, 1.0, f32::NAN, f32::INFINITY, 3.0e9] {
+        assert_eq!(psnoise(0.25f32, period), 0.219726562, "period {period}");
+    }
+    assert_eq!(psnoise(2.25f32, 0.0), 0.219726562);
+    // Cell noise wraps in floats: an infinite or NaN period makes the coordinate NaN.
+    assert_eq!(pcellnoise(0.75f32, f32::INFINITY), int_min_cell);
+    assert_eq!(pcellnoise(0.75f32, f32::NAN), int_min_cell);
+    assert_eq!(pcellnoise(0.75f32, 0.0), 0.582425833);
+    assert_eq!(cellnoise(-0.5f32), 0.259931505);
+    assert_eq!(snoise(-0.5f32), -0.5);
+    assert_eq!(simplex(-0.5f32), 0.170859382);
+    assert_eq!(simplex(0.5f32), -0.0569531284);
 }
