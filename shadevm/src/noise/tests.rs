@@ -261,8 +261,9 @@ fn perlin_is_zero_on_the_lattice_and_the_scales_are_oslss() {
 
 #[test]
 fn saturated_and_periodic_edge_cases_match_osl() {
-    // Printed by OSL 1.14.7 in Cycles (the harness of tests/data/gen_osl_noise.py), %.9g.
-    let int_min_cell = 0.902607918f32;
+    // Printed by OSL 1.14.7 in Cycles (the harness of tests/data/gen_osl_noise.py) with
+    // %.9g; written here as the shortest literals of the same floats.
+    let int_min_cell = 0.9026079f32;
     for x in [
         3.0e9f32,
         -3.0e9,
@@ -276,15 +277,15 @@ fn saturated_and_periodic_edge_cases_match_osl() {
     }
     // A period of 0, NaN or inf is 1 for Perlin noise.
     for period in [0.0f32, 1.0, f32::NAN, f32::INFINITY, 3.0e9] {
-        assert_eq!(psnoise(0.25f32, period), 0.219726562, "period {period}");
+        assert_eq!(psnoise(0.25f32, period), 0.21972656, "period {period}");
     }
-    assert_eq!(psnoise(2.25f32, 0.0), 0.219726562);
+    assert_eq!(psnoise(2.25f32, 0.0), 0.21972656);
     // Cell noise wraps in floats: an infinite or NaN period makes the coordinate NaN.
     assert_eq!(pcellnoise(0.75f32, f32::INFINITY), int_min_cell);
     assert_eq!(pcellnoise(0.75f32, f32::NAN), int_min_cell);
-    assert_eq!(pcellnoise(0.75f32, 0.0), 0.582425833);
-    assert_eq!(cellnoise(-0.5f32), 0.259931505);
+    assert_eq!(pcellnoise(0.75f32, 0.0), 0.58242583);
+    assert_eq!(cellnoise(-0.5f32), 0.2599315);
     assert_eq!(snoise(-0.5f32), -0.5);
-    assert_eq!(simplex(-0.5f32), 0.170859382);
-    assert_eq!(simplex(0.5f32), -0.0569531284);
+    assert_eq!(simplex(-0.5f32), 0.17085938);
+    assert_eq!(simplex(0.5f32), -0.05695313);
 }
