@@ -12,11 +12,11 @@
 //!
 //! | OSL | here | range |
 //! |---|---|---|
-//! | `snoise`, `noise("perlin")` | [`snoise`] | about [-1, 1] |
-//! | `noise`, `noise("uperlin")` | [`noise`] | [0, 1] |
+//! | `snoise`, `noise("perlin")` | [`snoise`] | [-1, 1] in 1D and 2D; OSL's scales allow ±1.018 in 3D, ±1.281 in 4D |
+//! | `noise`, `noise("uperlin")` | [`noise`] | `0.5 * (snoise + 1)`: [0, 1] in 1D and 2D |
 //! | `cellnoise`, `noise("cell")` | [`cellnoise`] | [0, 1], constant per unit cell |
 //! | `hashnoise`, `noise("hash")` | [`hashnoise`] | [0, 1], a hash of the float bits |
-//! | `noise("simplex")` | [`simplex`] | about [-1, 1] |
+//! | `noise("simplex")` | [`simplex`] | [-1, 1] (the bound is about 0.91) |
 //! | `noise("usimplex")` | [`usimplex`] | [0, 1] |
 //! | `psnoise`, `pnoise`, periodic cell and hash | [`psnoise`], [`pnoise`], [`pcellnoise`], [`phashnoise`] | as above |
 //! | `hash` | [`hash`], [`hash_int`] | `int` |
