@@ -256,8 +256,31 @@ impl Bvh4 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// `depth` nested nodes, node i holding a leaf of one unit box (slot 4i) and node
+    /// i + 1; its stack needs 3·depth + 1 entries.
+    pub(crate) fn chain(depth: usize) -> Bvh4 {
+        let mut bvh = Bvh4 {
+            nodes: vec![Node4::EMPTY; depth],
+            order: Vec::new(),
+            stack_size: 3 * depth + 1,
+        };
+        for i in 0..depth {
+            let first = bvh.order.len();
+            bvh.order.extend([i as u32, NO_PRIM, NO_PRIM, NO_PRIM]);
+            bvh.nodes[i].child[0] = leaf_ref(first, 1);
+            if i + 1 < depth {
+                bvh.nodes[i].child[1] = (i + 1) as u32;
+            }
+        }
+        bvh.refit(|_, _| Aabb {
+            min: Vec3A::ZERO,
+            max: Vec3A::ONE,
+        });
+        bvh
+    }
 
     fn unit_boxes(n: usize) -> Vec<Aabb> {
         (0..n)

@@ -115,8 +115,11 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return;
         }
-        // The stack is zeroed on every call: the smallest that fits is the cheapest.
-        if self.stack_size <= INLINE_STACK / 2 {
+        // The stack is zeroed on every call: the smallest that fits is the cheapest (a
+        // TLAS over a few instances needs a handful of entries).
+        if self.stack_size <= INLINE_STACK / 8 {
+            self.closest_with(&mut [0; INLINE_STACK / 8], ray, tmax, leaf);
+        } else if self.stack_size <= INLINE_STACK / 2 {
             self.closest_with(&mut [0; INLINE_STACK / 2], ray, tmax, leaf);
         } else if self.stack_size <= INLINE_STACK {
             self.closest_with(&mut [0; INLINE_STACK], ray, tmax, leaf);
@@ -219,7 +222,9 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return false;
         }
-        if self.stack_size < INLINE_STACK / 2 {
+        if self.stack_size < INLINE_STACK / 8 {
+            self.any_with(&mut [0; INLINE_STACK / 8], ray, tmax, leaf)
+        } else if self.stack_size < INLINE_STACK / 2 {
             self.any_with(&mut [0; INLINE_STACK / 2], ray, tmax, leaf)
         } else if self.stack_size < INLINE_STACK {
             self.any_with(&mut [0; INLINE_STACK], ray, tmax, leaf)
@@ -256,5 +261,54 @@ impl Bvh4 {
             }
         }
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::bvh::tests::chain;
+
+    struct Count(Vec<u32>);
+
+    impl Closest for Count {
+        fn visit(&mut self, first: u32, _: u32, _: &mut f32) {
+            self.0.push(first);
+        }
+    }
+
+    impl Any for Count {
+        fn visit(&mut self, first: u32, _: u32, _: f32) -> bool {
+            self.0.push(first);
+            false
+        }
+    }
+
+    #[test]
+    fn every_stack_size_reaches_every_leaf() {
+        // Chains of nested nodes, each with one leaf: deep enough for every stack tier,
+        // the last on the heap.
+        for depth in [1, 2, 10, 21, 40] {
+            let bvh = chain(depth);
+            let ray = BoxRay::with_margin(Vec3A::new(0.5, 0.5, -10.0), Vec3A::Z, 0.0, 0.0);
+            let mut c = Count(Vec::new());
+            let mut tmax = f32::INFINITY;
+            bvh.closest(&ray, &mut tmax, &mut c);
+            c.0.sort_unstable();
+            assert_eq!(
+                c.0,
+                (0..depth as u32).map(|i| i * 4).collect::<Vec<_>>(),
+                "{depth}"
+            );
+            let mut a = Count(Vec::new());
+            assert!(!bvh.any(&ray, f32::INFINITY, &mut a));
+            assert_eq!(a.0.len(), depth);
+            // A ray beside the boxes reaches nothing.
+            let miss = BoxRay::with_margin(Vec3A::new(5.0, 0.5, -10.0), Vec3A::Z, 0.0, 0.0);
+            let mut m = Count(Vec::new());
+            let mut tmax = f32::INFINITY;
+            bvh.closest(&miss, &mut tmax, &mut m);
+            assert!(m.0.is_empty());
+        }
     }
 }
