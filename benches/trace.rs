@@ -53,18 +53,23 @@ fn terrain() -> (Vec<f32>, Vec<[u32; 3]>) {
 
 /// A pinhole camera above the terrain looking across it, its rays in tile order.
 fn camera_rays() -> Vec<Ray> {
+    camera_rays_at(RES)
+}
+
+/// The same camera's rays at `res`² pixels.
+fn camera_rays_at(res: u32) -> Vec<Ray> {
     let eye = DVec3::new(0.0, -1.7, 0.8);
     let forward = (DVec3::new(0.0, 0.2, -0.1) - eye).normalize();
     let right = forward.cross(DVec3::Z).normalize();
     let up = right.cross(forward);
     let tan = (50f64.to_radians() / 2.0).tan();
-    let mut rays = Vec::with_capacity((RES * RES) as usize);
-    for ty in (0..RES).step_by(TILE as usize) {
-        for tx in (0..RES).step_by(TILE as usize) {
+    let mut rays = Vec::with_capacity((res * res) as usize);
+    for ty in (0..res).step_by(TILE as usize) {
+        for tx in (0..res).step_by(TILE as usize) {
             for y in ty..ty + TILE {
                 for x in tx..tx + TILE {
-                    let sx = ((x as f64 + 0.5) / RES as f64 * 2.0 - 1.0) * tan;
-                    let sy = (1.0 - (y as f64 + 0.5) / RES as f64 * 2.0) * tan;
+                    let sx = ((x as f64 + 0.5) / res as f64 * 2.0 - 1.0) * tan;
+                    let sy = (1.0 - (y as f64 + 0.5) / res as f64 * 2.0) * tan;
                     let dir = (forward + right * sx + up * sy).normalize();
                     rays.push(Ray::new(eye, dir));
                 }
@@ -261,6 +266,20 @@ fn summary() {
         let r = pools[1].install(|| reference(&positions, &tris, cw));
         row(name, &|rs| r.trace(rs));
     }
+
+    // What a fresh BLAS costs next to the frame it serves: the interactive trade-off.
+    let frame = camera_rays_at(512);
+    let (build, b) = best_of(3, || {
+        pools[1].install(|| Blas::build(&positions, &tris, BuildQuality::Fast))
+    });
+    let s = scene(Arc::new(b), BuildQuality::Fast);
+    let (render, _) = best_of(3, || pools[1].install(|| trace(&s, &frame)));
+    println!(
+        "\nBLAS build (Fast, 2 threads) {:.3} s against one 512x512 frame of primary rays (2 threads) {:.3} s: the build costs {:.1} frames",
+        build.as_secs_f64(),
+        render.as_secs_f64(),
+        build.as_secs_f64() / render.as_secs_f64()
+    );
 }
 
 fn benches(c: &mut Criterion) {
