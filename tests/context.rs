@@ -599,42 +599,13 @@ fn start_renders_the_views_and_reports_completed() {
     let ears = Ears::default();
     let ctx = Context::new(Some(&[nodal::callback!("errorhandler", ears.handler())]))
         .expect("a render context");
-    ctx.create("quad", nodal::MESH, None);
-    ctx.set_attribute(
-        "quad",
-        &[
-            nodal::i32!("nvertices", 4),
-            nodal::point_slice!(
-                "P",
-                &[
-                    [-1.0, -1.0, 0.0],
-                    [1.0, -1.0, 0.0],
-                    [1.0, 1.0, 0.0],
-                    [-1.0, 1.0, 0.0]
-                ]
-            ),
-        ],
-    );
-    ctx.connect("quad", None, nodal::ROOT, "objects", None);
-    ctx.create("cam_xf", nodal::TRANSFORM, None);
-    ctx.set_attribute(
-        "cam_xf",
-        &[nodal::matrix_f64!(
-            "transformationmatrix",
-            &[
-                1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 3.0, 1.0
-            ]
-        )],
-    );
-    ctx.connect("cam_xf", None, nodal::ROOT, "objects", None);
-    ctx.create("cam", nodal::PERSPECTIVE_CAMERA, None);
-    ctx.connect("cam", None, "cam_xf", "objects", None);
-    ctx.create("scr", nodal::SCREEN, None);
-    ctx.set_attribute(
-        "scr",
-        &[nodal::i32_slice!("resolution", &[8, 8]).array_len(2)],
-    );
-    ctx.connect("scr", None, "cam", "screens", None);
+    let p = [
+        [-1.0, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ];
+    quad_scene(&ctx, p, nodal::PERSPECTIVE_CAMERA, 3.0, [8, 8]);
     ctx.create("alpha", nodal::OUTPUT_LAYER, None);
     ctx.set_attribute(
         "alpha",

@@ -1,6 +1,9 @@
 //! Frame output for embedding: the `ferris_*` callback drivers, as the `nsi` crate's
 //! `output` feature shapes them.
 
+mod context_support;
+
+use context_support::quad_scene;
 use nodal::output::{AccumulatingCallbacks, Error, LayerDepth, OpenCallback, WriteCallback};
 use nodal::{Action, Context};
 use std::sync::{Arc, Mutex};
@@ -8,42 +11,13 @@ use std::sync::{Arc, Mutex};
 /// A quad covering the left half of a 16 × 8 frame (orthographic camera), with `alpha` and
 /// `N.world` layers going to the driver `drv`.
 fn scene(ctx: &Context) {
-    ctx.create("quad", nodal::MESH, None);
-    ctx.set_attribute(
-        "quad",
-        &[
-            nodal::i32!("nvertices", 4),
-            nodal::point_slice!(
-                "P",
-                &[
-                    [-2.0, -1.0, 0.0],
-                    [0.0, -1.0, 0.0],
-                    [0.0, 1.0, 0.0],
-                    [-2.0, 1.0, 0.0]
-                ]
-            ),
-        ],
-    );
-    ctx.connect("quad", None, nodal::ROOT, "objects", None);
-    ctx.create("cam_xf", nodal::TRANSFORM, None);
-    ctx.set_attribute(
-        "cam_xf",
-        &[nodal::matrix_f64!(
-            "transformationmatrix",
-            &[
-                1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 5.0, 1.0
-            ]
-        )],
-    );
-    ctx.connect("cam_xf", None, nodal::ROOT, "objects", None);
-    ctx.create("cam", nodal::ORTHOGRAPHIC_CAMERA, None);
-    ctx.connect("cam", None, "cam_xf", "objects", None);
-    ctx.create("scr", nodal::SCREEN, None);
-    ctx.set_attribute(
-        "scr",
-        &[nodal::i32_slice!("resolution", &[16, 8]).array_len(2)],
-    );
-    ctx.connect("scr", None, "cam", "screens", None);
+    let p = [
+        [-2.0, -1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [-2.0, 1.0, 0.0],
+    ];
+    quad_scene(ctx, p, nodal::ORTHOGRAPHIC_CAMERA, 5.0, [16, 8]);
     for (layer, var, ty, key) in [("a", "alpha", "scalar", 0), ("n", "N.world", "vector", 1)] {
         ctx.create(layer, nodal::OUTPUT_LAYER, None);
         ctx.set_attribute(

@@ -4,7 +4,7 @@
 
 mod context_support;
 
-use context_support::Ears;
+use context_support::{Ears, quad_scene};
 use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
 use nodal::{Action, Context, RenderStatus, StatusCallback};
 use std::path::{Path, PathBuf};
@@ -21,49 +21,15 @@ fn out(name: &str) -> PathBuf {
 /// A unit quad at x = `x`, seen by a camera 3 units back, `res`² pixels, `samples` per
 /// pixel, writing `alpha` (box filter) to `image`.
 fn scene(ctx: &Context, image: &Path, res: i32, samples: i32) {
-    ctx.create("quad", nodal::MESH, None);
-    ctx.set_attribute(
-        "quad",
-        &[
-            nodal::i32!("nvertices", 4),
-            nodal::point_slice!(
-                "P",
-                &[
-                    [-0.5, -0.5, 0.0],
-                    [0.5, -0.5, 0.0],
-                    [0.5, 0.5, 0.0],
-                    [-0.5, 0.5, 0.0]
-                ]
-            ),
-        ],
-    );
-    ctx.create("quad_xf", nodal::TRANSFORM, None);
-    ctx.connect("quad", None, "quad_xf", "objects", None);
-    ctx.connect("quad_xf", None, nodal::ROOT, "objects", None);
-    move_quad(ctx, 0.0);
-    ctx.create("cam_xf", nodal::TRANSFORM, None);
-    ctx.set_attribute(
-        "cam_xf",
-        &[nodal::matrix_f64!(
-            "transformationmatrix",
-            &[
-                1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 3.0, 1.0
-            ]
-        )],
-    );
-    ctx.connect("cam_xf", None, nodal::ROOT, "objects", None);
-    ctx.create("cam", nodal::PERSPECTIVE_CAMERA, None);
+    let p = [
+        [-0.5, -0.5, 0.0],
+        [0.5, -0.5, 0.0],
+        [0.5, 0.5, 0.0],
+        [-0.5, 0.5, 0.0],
+    ];
+    quad_scene(ctx, p, nodal::PERSPECTIVE_CAMERA, 3.0, [res, res]);
     ctx.set_attribute("cam", &[nodal::f32!("fov", 60.0)]);
-    ctx.connect("cam", None, "cam_xf", "objects", None);
-    ctx.create("scr", nodal::SCREEN, None);
-    ctx.set_attribute(
-        "scr",
-        &[
-            nodal::i32_slice!("resolution", &[res, res]).array_len(2),
-            nodal::i32!("oversampling", samples),
-        ],
-    );
-    ctx.connect("scr", None, "cam", "screens", None);
+    ctx.set_attribute("scr", &[nodal::i32!("oversampling", samples)]);
     ctx.create("alpha", nodal::OUTPUT_LAYER, None);
     ctx.set_attribute(
         "alpha",

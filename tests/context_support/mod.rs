@@ -111,3 +111,42 @@ pub fn between_marks(bytes: &[u8]) -> &[u8] {
     let len = find(&bytes[start..], END_MARK).expect("end mark");
     &bytes[start..start + len]
 }
+
+/// A quad with corners `p` under transform "quad_xf" (identity) under `.root`, seen by
+/// camera "cam" of `camera_type` on the +Z axis at `z` (under "cam_xf", looking down −Z)
+/// through screen "scr" of `resolution` pixels. Tests add their layers and drivers.
+pub fn quad_scene(
+    ctx: &nodal::Context,
+    p: [[f32; 3]; 4],
+    camera_type: &str,
+    z: f64,
+    resolution: [i32; 2],
+) {
+    let translate = |z: f64| {
+        [
+            1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, z, 1.0,
+        ]
+    };
+    ctx.create("quad", nodal::MESH, None);
+    ctx.set_attribute(
+        "quad",
+        &[nodal::i32!("nvertices", 4), nodal::point_slice!("P", &p)],
+    );
+    ctx.create("quad_xf", nodal::TRANSFORM, None);
+    ctx.connect("quad", None, "quad_xf", "objects", None);
+    ctx.connect("quad_xf", None, nodal::ROOT, "objects", None);
+    ctx.create("cam_xf", nodal::TRANSFORM, None);
+    ctx.set_attribute(
+        "cam_xf",
+        &[nodal::matrix_f64!("transformationmatrix", &translate(z))],
+    );
+    ctx.connect("cam_xf", None, nodal::ROOT, "objects", None);
+    ctx.create("cam", camera_type, None);
+    ctx.connect("cam", None, "cam_xf", "objects", None);
+    ctx.create("scr", nodal::SCREEN, None);
+    ctx.set_attribute(
+        "scr",
+        &[nodal::i32_slice!("resolution", &resolution).array_len(2)],
+    );
+    ctx.connect("scr", None, "cam", "screens", None);
+}
