@@ -5,53 +5,19 @@
 //! Run: `cargo bench --bench edit`. Prints a table of best-of-N times, the ratio to the
 //! from-scratch frame, and the BVH work each edit did (BLAS built / refitted, TLAS update).
 
+mod common;
+
+use common::{Quiet, connect, create, set, translate};
 use criterion::{Criterion, criterion_group};
 use nodal_engine::Engine;
-use nodal_nsi::{Arg, Command, CommandSink, Diagnostic, Report, Type};
+use nodal_nsi::{Arg, Command, CommandSink, Type};
 use nodal_render::frame::{FrameReport, Renderer};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-struct Quiet;
-impl Report for Quiet {
-    fn report(&self, _: Diagnostic) {}
-}
-
 const MESHES: usize = 100;
 /// Quads per side of each mesh grid: 2 × 71² ≈ 10k triangles per mesh.
 const GRID: usize = 71;
-
-fn create(h: &str, t: &str) -> Command {
-    Command::Create {
-        handle: h.into(),
-        node_type: t.into(),
-        args: vec![],
-    }
-}
-
-fn connect(from: &str, to: &str, attr: &str) -> Command {
-    Command::Connect {
-        from: from.into(),
-        from_attr: "".into(),
-        to: to.into(),
-        to_attr: attr.into(),
-        args: vec![],
-    }
-}
-
-fn set(h: &str, args: Vec<Arg>) -> Command {
-    Command::SetAttribute {
-        handle: h.into(),
-        args,
-    }
-}
-
-fn translate(x: f64, y: f64, z: f64) -> Arg {
-    Arg::double_matrix(
-        "transformationmatrix",
-        &[[1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., x, y, z, 1.]],
-    )
-}
 
 /// A bumpy grid in the unit square, seeded by `m`.
 fn grid(m: usize, lift: f32) -> Vec<Arg> {

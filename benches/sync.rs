@@ -8,9 +8,12 @@
 //! Run: `cargo bench --bench sync`. Besides criterion's figures it prints one table of
 //! best-of-N times and ratios, measured in the same run, and the memory per instance.
 
+mod common;
+
+use common::{Quiet, connect, create, set, translate};
 use criterion::{Criterion, criterion_group};
 use nodal_engine::Engine;
-use nodal_nsi::{Arg, Command, CommandSink, Diagnostic, Report};
+use nodal_nsi::{Arg, Command, CommandSink};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicIsize, Ordering};
@@ -38,45 +41,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-struct Quiet;
-impl Report for Quiet {
-    fn report(&self, _: Diagnostic) {}
-}
-
 const MESHES: usize = 100;
 const GROUPS: usize = 10;
-
-fn translate(x: f64, y: f64, z: f64) -> Arg {
-    Arg::double_matrix(
-        "transformationmatrix",
-        &[[1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., x, y, z, 1.]],
-    )
-}
-
-fn create(h: &str, t: &str) -> Command {
-    Command::Create {
-        handle: h.into(),
-        node_type: t.into(),
-        args: vec![],
-    }
-}
-
-fn connect(from: &str, to: &str, attr: &str) -> Command {
-    Command::Connect {
-        from: from.into(),
-        from_attr: "".into(),
-        to: to.into(),
-        to_attr: attr.into(),
-        args: vec![],
-    }
-}
-
-fn set(h: &str, args: Vec<Arg>) -> Command {
-    Command::SetAttribute {
-        handle: h.into(),
-        args,
-    }
-}
 
 /// The scene with `instances` render instances (a multiple of 100 × GROUPS).
 fn scene(instances: usize) -> Vec<Command> {
