@@ -1,7 +1,9 @@
 //! nodal-shadevm: the `.oso` loader, the OSL bytecode VM, closures and shader networks.
 //!
-//! It depends on neither the engine nor the renderer. So far it holds the `.oso` loader
-//! (`oso`) and OSL's noise functions (`noise`); the VM comes next. See `ARCHITECTURE.md`.
+//! It depends on neither the engine nor the renderer. See `ARCHITECTURE.md`.
 
+pub mod closure;
+pub mod format;
 pub mod noise;
 pub mod oso;
+pub mod texture;

@@ -1,0 +1,1 @@
+//! OSL printf/format: C printf semantics applied per component, as OSL does. (In progress.)
