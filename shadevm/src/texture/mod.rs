@@ -1,1 +1,299 @@
-//! Textures: EXR images as MIP pyramids behind a memory-bounded cache, filtered lookups. (In progress.)
+//! Textures for OSL's `texture()`: EXR images as MIP pyramids behind a memory-bounded cache,
+//! with filtered lookups following OpenImageIO's `TextureSystem`, which is what OSL's own
+//! renderer services call and what shader writers' expectations are built on.
+//!
+//! # Conventions and policies (OIIO references in brackets)
+//!
+//! * **Coordinates**: (s, t) in [0, 1] spans the image; s = 0 is the left edge, t = 0 the
+//!   top (the first scanline); texel (i, j) has its centre at ((i + 0.5)/w, (j + 0.5)/h).
+//!   [texturesys.cpp `st_to_texel`: `s * width - 0.5`; OIIO's `flip_t` attribute off.]
+//! * **Wrap**: [`Wrap::Default`] means the file's `wrapmodes` attribute (written by
+//!   `maketx`), else black [`ImageCacheFile` starts at `WrapBlack`; OIIO PR #214]. Black
+//!   texels are 0 in every channel, alpha included.
+//! * **Channels**: `out[c]` is file channel `firstchannel + c`; channels the file lacks get
+//!   `fill`. So a 3-channel lookup of a 1-channel file gives `(Y, fill, fill)`, as OIIO does
+//!   by default; [`TextureSystem::set_gray_to_rgb`] turns on OIIO's `gray_to_rgb` attribute
+//!   (`(Y, Y, Y)`, and `(Y, Y, Y, A)` for a Y+A file with alpha) [`fill_gray_channels`,
+//!   applied only with `firstchannel == 0`].
+//! * **Alpha**: the channel right after the requested ones, `firstchannel + out.len()`, else
+//!   `fill`: OSL asks OIIO for `nchannels + 1` channels and takes the last as alpha, so an
+//!   RGB file's alpha is `fill` (0 by default), not 1 [OSL `optexture.cpp`].
+//! * **Missing files**: with `missingcolor` set, `out` gets it, alpha gets `missingalpha`,
+//!   and the lookup is `Ok`; otherwise `out` and alpha get `fill` and the error comes back
+//!   [`missing_texture`]. A file that fails to load is remembered with its error: one read
+//!   attempt, not one per lookup.
+//! * **Filtering**: level `log2` of the footprint in texels (longer derivative axis times
+//!   `width`, plus `blur`), trilinear between the two nearest levels, `interp` within a
+//!   level; isotropic only (no anisotropic probes), which over-blurs oblique views rather
+//!   than aliasing. Bicubic is the B-spline OIIO uses; smartbicubic is bicubic when only
+//!   level 0 is read, bilinear otherwise.
+//! * **Non-finite input** never panics and never makes NaN from finite texels: a NaN or
+//!   infinite s or t reads nothing (0 in the file's channels, `fill` beyond, alpha likewise),
+//!   NaN derivatives count as 0, infinite ones select the coarsest level (the average).
+//! * **Memory**: whole MIP levels are cached, least recently used evicted first, and the
+//!   resident total never exceeds `max_bytes`. A level larger than the whole budget is
+//!   decoded for the lookup and dropped (correct, but every such lookup re-reads the file:
+//!   budget above the largest level you use). Files are not re-checked on disk:
+//!   [`TextureSystem::invalidate`] forgets one so the next lookup reloads it.
+
+mod cache;
+mod error;
+mod files;
+mod filter;
+mod image;
+mod mip;
+mod options;
+mod wrap;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+
+pub use error::TextureError;
+pub use image::ImageLevel;
+pub use options::{Interp, TextureOpt};
+pub use wrap::Wrap;
+
+use cache::LevelCache;
+use files::{FileInfo, FileTable, Pyramid};
+use filter::Footprint;
+
+/// Most channels (including alpha) one lookup may ask for: the lookup gathers them on the
+/// stack. OSL asks for at most 4.
+pub const MAX_LOOKUP_CHANNELS: usize = 64;
+
+/// Counters since creation (`hits`/`misses`/`evictions` count level fetches; a trilinear
+/// lookup fetches two levels).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TextureStats {
+    pub hits: u64,
+    pub misses: u64,
+    pub evictions: u64,
+    /// Pixel bytes of the levels resident now; never above `max_bytes`.
+    pub bytes: usize,
+    pub max_bytes: usize,
+    /// Times a file was decoded: first loads plus re-reads after eviction.
+    pub decodes: u64,
+    pub files_loaded: usize,
+    pub files_failed: usize,
+}
+
+/// Filtered texture lookups over a shared, memory-bounded cache. `Send + Sync`: one instance
+/// serves every render thread through `&self`.
+pub struct TextureSystem {
+    files: FileTable,
+    cache: LevelCache,
+    gray_to_rgb: AtomicBool,
+}
+
+impl TextureSystem {
+    /// A texture system holding at most `max_bytes` of pixel data.
+    pub fn new(max_bytes: usize) -> Self {
+        Self {
+            files: FileTable::new(),
+            cache: LevelCache::new(max_bytes),
+            gray_to_rgb: AtomicBool::new(false),
+        }
+    }
+
+    /// Changes the budget, evicting at once if it shrank.
+    pub fn set_max_bytes(&self, max_bytes: usize) {
+        self.cache.set_max_bytes(max_bytes);
+    }
+
+    /// OIIO's `gray_to_rgb` attribute (default off): replicate a 1-channel file's channel
+    /// into green and blue of colour lookups.
+    pub fn set_gray_to_rgb(&self, on: bool) {
+        self.gray_to_rgb.store(on, Relaxed);
+    }
+
+    pub fn stats(&self) -> TextureStats {
+        let (files_loaded, files_failed) = self.files.counts();
+        TextureStats {
+            hits: self.cache.hits.load(Relaxed),
+            misses: self.cache.misses.load(Relaxed),
+            evictions: self.cache.evictions.load(Relaxed),
+            bytes: self.cache.bytes(),
+            max_bytes: self.cache.max_bytes(),
+            decodes: self.files.decodes.load(Relaxed),
+            files_loaded,
+            files_failed,
+        }
+    }
+
+    /// Forgets one file (its pixels and any remembered error); the next lookup reloads it.
+    pub fn invalidate(&self, path: &str) {
+        if let Some(id) = self.files.remove(path) {
+            self.cache.remove_file(id);
+        }
+    }
+
+    /// Forgets every file.
+    pub fn invalidate_all(&self) {
+        self.files.clear();
+        self.cache.clear();
+    }
+
+    /// Level 0 of a file at full resolution, for building importance-sampling tables (e.g. of
+    /// a lat-long environment). Goes through the cache like any lookup.
+    pub fn image(&self, path: &str) -> Result<Arc<ImageLevel>, TextureError> {
+        let (info, mut fresh) = self.files.get(path);
+        let info = info?;
+        self.level(path, &info, 0, &mut fresh)
+    }
+
+    /// One filtered lookup at (s, t) with screen-space derivatives; see the module docs for
+    /// every convention. `out.len()` channels are written (1 or 3 from OSL, any number up to
+    /// [`MAX_LOOKUP_CHANNELS`] including alpha), and `alpha` if given. On error, `out` and
+    /// `alpha` still hold defined values (`fill`).
+    #[allow(clippy::too_many_arguments)] // mirrors OIIO's `texture()`, which OSL maps onto
+    pub fn texture(
+        &self,
+        path: &str,
+        opt: &TextureOpt,
+        s: f32,
+        t: f32,
+        dsdx: f32,
+        dtdx: f32,
+        dsdy: f32,
+        dtdy: f32,
+        out: &mut [f32],
+        alpha: Option<&mut f32>,
+    ) -> Result<(), TextureError> {
+        let nout = out.len();
+        let n = nout + usize::from(alpha.is_some());
+        if n > MAX_LOOKUP_CHANNELS {
+            fill_out(out, alpha, opt.fill, opt.fill);
+            return Err(TextureError::new(
+                path,
+                format!("{n} channels requested, at most {MAX_LOOKUP_CHANNELS} supported"),
+            ));
+        }
+        let (info, mut fresh) = self.files.get(path);
+        let info = match info {
+            Ok(info) => info,
+            Err(e) => return missing(opt, out, alpha, e),
+        };
+
+        let mut buf = [0.0f32; MAX_LOOKUP_CHANNELS];
+        let first = opt.firstchannel as usize;
+        let actual = info.channels.saturating_sub(first).min(n);
+        buf[actual..n].fill(opt.fill);
+
+        if actual > 0 && s.is_finite() && t.is_finite() {
+            let footprint = Footprint {
+                dsdx,
+                dtdx,
+                dsdy,
+                dtdy,
+                width: opt.width,
+                blur: opt.blur,
+            };
+            let blend = footprint.levels(info.width, info.height, info.nlevels);
+            let interp = match (opt.interp, blend.second) {
+                (Interp::SmartBicubic, None) if blend.first == 0 => Interp::Bicubic,
+                (i, _) => i,
+            };
+            let swrap = opt.swrap.resolve(info.swrap);
+            let twrap = opt.twrap.resolve(info.twrap);
+            let (w0, w1) = match blend.second {
+                Some((_, w)) => (1.0 - w, w),
+                None => (1.0, 0.0),
+            };
+            let reads = [(blend.first, w0)]
+                .into_iter()
+                .chain(blend.second.map(|(l, _)| (l, w1)));
+            for (l, weight) in reads {
+                let level = match self.level(path, &info, l, &mut fresh) {
+                    Ok(level) => level,
+                    Err(e) => return missing(opt, out, alpha, e),
+                };
+                // The level's own channel count bounds the read, whatever the header said.
+                let actual = actual.min(level.channels().saturating_sub(first));
+                let dst = &mut buf[..actual];
+                filter::accumulate(&level, s, t, swrap, twrap, interp, first, dst, weight);
+            }
+        }
+
+        if self.gray_to_rgb.load(Relaxed) && actual < n && first == 0 {
+            gray_to_rgb(&info, &mut buf[..n]);
+        }
+        out.copy_from_slice(&buf[..nout]);
+        if let Some(a) = alpha {
+            *a = buf[nout];
+        }
+        Ok(())
+    }
+
+    /// Level `l` of a file: from the cache, else from the pyramid this lookup already
+    /// decoded, else by decoding the file again.
+    fn level(
+        &self,
+        path: &str,
+        info: &FileInfo,
+        l: usize,
+        fresh: &mut Option<Pyramid>,
+    ) -> Result<Arc<ImageLevel>, TextureError> {
+        if let Some(level) = self.cache.get((info.id, l)) {
+            return Ok(level);
+        }
+        let pyramid = match fresh {
+            Some(p) => p,
+            None => fresh.insert(self.files.reload(path, info)?),
+        };
+        let l = l.min(pyramid.len() - 1); // mip::build always yields level 0
+        let wanted = pyramid[l].clone();
+        self.cache.insert((info.id, l), wanted.clone(), true);
+        // The decode made every level; keep the others if they fit without evicting, since
+        // the neighbouring level is likely the next one a trilinear lookup needs.
+        for (i, level) in pyramid.iter().enumerate() {
+            if i != l {
+                self.cache.insert((info.id, i), level.clone(), false);
+            }
+        }
+        Ok(wanted)
+    }
+}
+
+/// OIIO's `fill_gray_channels`, on the lookup's channels (colour then alpha).
+fn gray_to_rgb(info: &FileInfo, buf: &mut [f32]) {
+    let n = buf.len();
+    if info.channels == 1 && n >= 3 {
+        buf[1] = buf[0];
+        buf[2] = buf[0];
+    } else if info.channels == 2 && n == 4 && info.alpha_channel == Some(1) {
+        let a = buf[1];
+        buf[1] = buf[0];
+        buf[2] = buf[0];
+        buf[3] = a;
+    }
+}
+
+fn missing(
+    opt: &TextureOpt,
+    out: &mut [f32],
+    alpha: Option<&mut f32>,
+    e: TextureError,
+) -> Result<(), TextureError> {
+    match opt.missingcolor {
+        Some(mc) => {
+            for (c, o) in out.iter_mut().enumerate() {
+                *o = mc[c.min(3)];
+            }
+            if let Some(a) = alpha {
+                *a = opt.missingalpha;
+            }
+            Ok(())
+        }
+        None => {
+            fill_out(out, alpha, opt.fill, opt.fill);
+            Err(e)
+        }
+    }
+}
+
+fn fill_out(out: &mut [f32], alpha: Option<&mut f32>, v: f32, a: f32) {
+    out.fill(v);
+    if let Some(alpha) = alpha {
+        *alpha = a;
+    }
+}
