@@ -1,0 +1,366 @@
+//! The per-shade closure arena: OSL's closure tree (components, weighted by `Mul` nodes and
+//! joined by `Add` nodes), stored as indices into one vector so a shade allocates nothing once
+//! the arena has warmed up.
+//!
+//! The constructors follow `src/liboslexec/opclosure.cpp`:
+//! * `osl_allocate_weighted_closure_component` returns NULL for a zero weight;
+//! * `osl_mul_closure_color` / `_float` return NULL for a NULL closure or a zero weight, and
+//!   the closure itself for a weight of exactly one;
+//! * `osl_add_closure_closure` returns the other operand when one is NULL.
+//!
+//! A node's children always have smaller indices than the node (they existed when it was
+//! made), so the tree is acyclic by construction. It can still be a DAG (`c + c`), which the
+//! flattener and printer walk as the tree it denotes, with a visit budget against `c = c + c`
+//! doubling loops.
+
+use std::sync::Arc;
+
+use glam::Vec3;
+
+use super::registry::{ClosureDecl, ClosureId, ClosureRegistry, ParamType};
+
+/// A handle to a closure in a [`ClosureArena`]; 0 is the null closure. Only meaningful for the
+/// arena (and shade) that made it.
+#[derive(Copy, Clone, PartialEq, Eq, Debug, Default, Hash)]
+pub struct ClosureRef(u32);
+
+impl ClosureRef {
+    pub const NULL: ClosureRef = ClosureRef(0);
+
+    pub fn is_null(self) -> bool {
+        self.0 == 0
+    }
+
+    fn index(self) -> usize {
+        self.0 as usize - 1
+    }
+}
+
+/// One closure argument value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ClosureArg {
+    Float(f32),
+    Int(i32),
+    Triple(Vec3),
+    Str(Arc<str>),
+    Closure(ClosureRef),
+}
+
+impl ClosureArg {
+    pub fn param_type(&self) -> ParamType {
+        match self {
+            ClosureArg::Float(_) => ParamType::Float,
+            ClosureArg::Int(_) => ParamType::Int,
+            ClosureArg::Triple(_) => ParamType::Triple,
+            ClosureArg::Str(_) => ParamType::String,
+            ClosureArg::Closure(_) => ParamType::Closure,
+        }
+    }
+
+    /// The value an unset keyword reads as: OSL zero-fills the parameter struct.
+    pub fn zero(ty: ParamType) -> ClosureArg {
+        match ty {
+            ParamType::Float => ClosureArg::Float(0.0),
+            ParamType::Int => ClosureArg::Int(0),
+            ParamType::Triple => ClosureArg::Triple(Vec3::ZERO),
+            ParamType::String => ClosureArg::Str(empty_str()),
+            ParamType::Closure => ClosureArg::Closure(ClosureRef::NULL),
+        }
+    }
+
+    pub fn as_float(&self) -> f32 {
+        match *self {
+            ClosureArg::Float(f) => f,
+            ClosureArg::Int(i) => i as f32,
+            _ => 0.0,
+        }
+    }
+
+    pub fn as_int(&self) -> i32 {
+        match *self {
+            ClosureArg::Int(i) => i,
+            ClosureArg::Float(f) => f as i32,
+            _ => 0,
+        }
+    }
+
+    pub fn as_triple(&self) -> Vec3 {
+        match *self {
+            ClosureArg::Triple(v) => v,
+            ClosureArg::Float(f) => Vec3::splat(f),
+            _ => Vec3::ZERO,
+        }
+    }
+
+    pub fn as_str(&self) -> &str {
+        match self {
+            ClosureArg::Str(s) => s,
+            _ => "",
+        }
+    }
+
+    pub fn as_closure(&self) -> ClosureRef {
+        match *self {
+            ClosureArg::Closure(c) => c,
+            _ => ClosureRef::NULL,
+        }
+    }
+}
+
+/// One shared empty string, so zero-filled string keywords do not allocate.
+fn empty_str() -> Arc<str> {
+    static EMPTY: std::sync::OnceLock<Arc<str>> = std::sync::OnceLock::new();
+    EMPTY.get_or_init(|| Arc::from("")).clone()
+}
+
+fn args_fit(decl: &ClosureDecl, args: &[ClosureArg], valid: impl Fn(ClosureRef) -> bool) -> bool {
+    args.len() == decl.params.len()
+        && args.iter().zip(decl.params).all(|(a, &ty)| match (a, ty) {
+            (ClosureArg::Closure(c), ParamType::Closure) => valid(*c),
+            (ClosureArg::Int(_), ParamType::Float) => true,
+            _ => a.param_type() == ty,
+        })
+}
+
+#[derive(Copy, Clone, Debug)]
+enum Node {
+    /// `start` indexes `ClosureArena::args`: the positionals, then one slot per declared
+    /// keyword.
+    Comp {
+        id: ClosureId,
+        weight: Vec3,
+        start: u32,
+        ignored_keywords: u16,
+    },
+    Mul {
+        weight: Vec3,
+        child: ClosureRef,
+    },
+    Add {
+        a: ClosureRef,
+        b: ClosureRef,
+    },
+}
+
+/// A read-only view of one arena node.
+#[derive(Copy, Clone, Debug)]
+pub enum NodeView<'a> {
+    Component {
+        id: ClosureId,
+        weight: Vec3,
+        /// Positional arguments, as the declaration orders them.
+        args: &'a [ClosureArg],
+        /// One value per declared keyword, in declaration order (zero when not given).
+        keywords: &'a [ClosureArg],
+        /// Keywords given that the declaration does not have (OSL warns and ignores them).
+        ignored_keywords: u16,
+    },
+    Mul {
+        weight: Vec3,
+        child: ClosureRef,
+    },
+    Add {
+        a: ClosureRef,
+        b: ClosureRef,
+    },
+}
+
+/// Arena statistics since the last `clear()`.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct ArenaStats {
+    /// `component` calls rejected (unknown id, argument count or type mismatch, stale closure
+    /// argument). They returned NULL.
+    pub rejected: u32,
+    /// Keyword arguments ignored because the closure declares no such keyword of that type.
+    pub ignored_keywords: u32,
+}
+
+/// The closure tree of one shade. `clear()` between shades keeps the allocations.
+#[derive(Clone, Debug)]
+pub struct ClosureArena {
+    registry: Arc<ClosureRegistry>,
+    nodes: Vec<Node>,
+    args: Vec<ClosureArg>,
+    stats: ArenaStats,
+}
+
+impl Default for ClosureArena {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl ClosureArena {
+    /// An arena over the standard registry.
+    pub fn new() -> ClosureArena {
+        Self::with_registry(ClosureRegistry::standard())
+    }
+
+    /// An arena over a custom registry. `component` validates against it, so pass the same
+    /// registry to `describe` and `flatten`.
+    pub fn with_registry(registry: Arc<ClosureRegistry>) -> ClosureArena {
+        ClosureArena {
+            registry,
+            nodes: Vec::new(),
+            args: Vec::new(),
+            stats: ArenaStats::default(),
+        }
+    }
+
+    pub fn registry(&self) -> &Arc<ClosureRegistry> {
+        &self.registry
+    }
+
+    /// Forgets every closure; all `ClosureRef`s handed out so far become invalid.
+    pub fn clear(&mut self) {
+        self.nodes.clear();
+        self.args.clear();
+        self.stats = ArenaStats::default();
+    }
+
+    /// Number of nodes (components, muls and adds).
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    pub fn stats(&self) -> ArenaStats {
+        self.stats
+    }
+
+    /// Whether `c` is null or a node of this arena (as of now).
+    fn valid(&self, c: ClosureRef) -> bool {
+        c.0 as usize <= self.nodes.len()
+    }
+
+    fn push(&mut self, n: Node) -> ClosureRef {
+        // u32::MAX nodes would be ~100 GB; saturate to NULL rather than wrap.
+        match u32::try_from(self.nodes.len() + 1) {
+            Ok(r) => {
+                self.nodes.push(n);
+                ClosureRef(r)
+            }
+            Err(_) => ClosureRef::NULL,
+        }
+    }
+
+    /// The `closure` op: a component of closure `id` with `weight` (pass `Vec3::ONE` for the
+    /// unweighted form). `args` are the positionals; `keywords` the `"key", value` pairs, the
+    /// last of a repeated key winning. Returns NULL for a zero weight or for arguments that do
+    /// not fit the declaration (an int is accepted for a float, as a promotion). Keywords the
+    /// declaration lacks are ignored and counted; `"label"` is accepted by every closure.
+    pub fn component(
+        &mut self,
+        id: ClosureId,
+        weight: Vec3,
+        args: &[ClosureArg],
+        keywords: &[(Arc<str>, ClosureArg)],
+    ) -> ClosureRef {
+        if weight == Vec3::ZERO {
+            return ClosureRef::NULL;
+        }
+        let nodes_len = self.nodes.len();
+        let valid = |c: ClosureRef| c.0 as usize <= nodes_len;
+        // Borrow the registry field alone, so the pushes below may borrow `args`.
+        let Some(decl) = self.registry.get(id) else {
+            self.stats.rejected += 1;
+            return ClosureRef::NULL;
+        };
+        if !args_fit(decl, args, valid) {
+            self.stats.rejected += 1;
+            return ClosureRef::NULL;
+        }
+        let Ok(start) = u32::try_from(self.args.len()) else {
+            return ClosureRef::NULL;
+        };
+        for (a, &ty) in args.iter().zip(decl.params) {
+            self.args.push(match (a, ty) {
+                (ClosureArg::Int(i), ParamType::Float) => ClosureArg::Float(*i as f32),
+                _ => a.clone(),
+            });
+        }
+        let kw_start = self.args.len();
+        self.args
+            .extend(decl.keywords.iter().map(|&(_, ty)| ClosureArg::zero(ty)));
+        let mut ignored = 0u16;
+        for (key, value) in keywords {
+            let ok_closure = !matches!(value, ClosureArg::Closure(c) if !valid(*c));
+            match decl.keyword_slot(key, value.param_type()) {
+                Some(slot) if ok_closure => self.args[kw_start + slot] = value.clone(),
+                _ if &**key == "label" && matches!(value, ClosureArg::Str(_)) => {}
+                _ => ignored = ignored.saturating_add(1),
+            }
+        }
+        self.stats.ignored_keywords += u32::from(ignored);
+        let r = self.push(Node::Comp {
+            id,
+            weight,
+            start,
+            ignored_keywords: ignored,
+        });
+        if r.is_null() {
+            self.args.truncate(start as usize);
+        }
+        r
+    }
+
+    /// `mul`: closure × color (a float weight is `Vec3::splat(f)`). NULL for a NULL or stale
+    /// closure or a zero weight; `c` itself for a weight of one.
+    pub fn mul(&mut self, c: ClosureRef, w: Vec3) -> ClosureRef {
+        if c.is_null() || !self.valid(c) || w == Vec3::ZERO {
+            return ClosureRef::NULL;
+        }
+        if w == Vec3::ONE {
+            return c;
+        }
+        self.push(Node::Mul {
+            weight: w,
+            child: c,
+        })
+    }
+
+    /// `add`: closure + closure; NULL (or stale) operands drop out.
+    pub fn add(&mut self, a: ClosureRef, b: ClosureRef) -> ClosureRef {
+        let a = if self.valid(a) { a } else { ClosureRef::NULL };
+        let b = if self.valid(b) { b } else { ClosureRef::NULL };
+        if a.is_null() {
+            return b;
+        }
+        if b.is_null() {
+            return a;
+        }
+        self.push(Node::Add { a, b })
+    }
+
+    /// The node behind `c`; `None` for NULL or a ref this arena did not make.
+    pub fn node(&self, c: ClosureRef) -> Option<NodeView<'_>> {
+        if c.is_null() {
+            return None;
+        }
+        Some(match *self.nodes.get(c.index())? {
+            Node::Comp {
+                id,
+                weight,
+                start,
+                ignored_keywords,
+            } => {
+                let decl = self.registry.get(id)?;
+                let s = start as usize;
+                let np = decl.params.len();
+                let nk = decl.keywords.len();
+                NodeView::Component {
+                    id,
+                    weight,
+                    args: &self.args[s..s + np],
+                    keywords: &self.args[s + np..s + np + nk],
+                    ignored_keywords,
+                }
+            }
+            Node::Mul { weight, child } => NodeView::Mul { weight, child },
+            Node::Add { a, b } => NodeView::Add { a, b },
+        })
+    }
+}
