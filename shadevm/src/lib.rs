@@ -7,3 +7,4 @@ pub mod format;
 pub mod noise;
 pub mod oso;
 pub mod texture;
+pub mod vm;

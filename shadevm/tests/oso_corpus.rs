@@ -72,7 +72,7 @@ fn only_the_unsupported_shader_needs_more_than_the_subset() {
     for path in files("osl") {
         let f = oso::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let missing = f.unsupported_opcodes();
-        if f.name == "unsupported" || f.name == "control" {
+        if f.name == "unsupported" {
             assert!(!missing.is_empty(), "{}", f.name);
         } else {
             assert_eq!(f.check_supported(), Ok(()), "{}", f.name);

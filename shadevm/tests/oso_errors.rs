@@ -521,10 +521,10 @@ fn unsupported_opcodes_are_named_once_with_shader_and_source_line() {
         })
         .collect();
     let want = [
-        ("sincos", 1, "unsupported.osl:4", 0),
-        ("sinh", 2, "unsupported.osl:5", 1),
-        ("hashnoise", 1, "unsupported.osl:6", 4),
-        ("exit", 1, "unsupported.osl:8", 9),
+        ("spline", 1, "unsupported.osl:5", 1),
+        ("wavelength_color", 1, "unsupported.osl:6", 2),
+        ("regex_match", 2, "unsupported.osl:7", 3),
+        ("trace", 1, "unsupported.osl:9", 10),
     ]
     .map(|(o, n, s, pc)| (o.to_string(), n, s.to_string(), pc));
     assert_eq!(found, want);
@@ -533,9 +533,9 @@ fn unsupported_opcodes_are_named_once_with_shader_and_source_line() {
     assert_eq!(
         e.to_string(),
         format!(
-            "{path}:16: shader \"unsupported\" uses 4 opcodes the VM does not support: \
-             sincos (at unsupported.osl:4), sinh (at unsupported.osl:5, 2 uses), \
-             hashnoise (at unsupported.osl:6), exit (at unsupported.osl:8)"
+            "{path}:30: shader \"unsupported\" uses 4 opcodes the VM does not support: \
+             spline (at unsupported.osl:5), wavelength_color (at unsupported.osl:6), \
+             regex_match (at unsupported.osl:7, 2 uses), trace (at unsupported.osl:9)"
         )
     );
 }

@@ -77,7 +77,7 @@ opcodes! {
 
 /// What the VM executes: the 71 opcodes measured over the NSI lights, typical materials and
 /// MaterialX genosl (`osl-opcodes-subset.txt`), plus the message ops printf, format, warning
-/// and error.
+/// and error, and the extras listed last.
 pub const SUPPORTED: &[Opcode] = {
     use Opcode::*;
     &[
@@ -156,6 +156,69 @@ pub const SUPPORTED: &[Opcode] = {
         Format,
         Warning,
         Error,
+        // Beyond the subset: what Cycles' shipped shaders and common hand-written shaders
+        // also use, cheap to run on the same instruction set.
+        And,
+        Area,
+        Arraylength,
+        Atan,
+        Backfacing,
+        Bitand,
+        Bitor,
+        Break,
+        Calculatenormal,
+        Cbrt,
+        Clamp,
+        Compl,
+        Concat,
+        Cosh,
+        Degrees,
+        Distance,
+        Dowhile,
+        Dz,
+        Endswith,
+        Erf,
+        Erfc,
+        Exit,
+        Exp2,
+        Expm1,
+        FunctioncallNr,
+        Getchar,
+        Getmatrix,
+        Hashnoise,
+        Inversesqrt,
+        Isconnected,
+        Isfinite,
+        Isinf,
+        Isnan,
+        Log10,
+        Log2,
+        Logb,
+        Mod,
+        Mxcompassign,
+        Nop,
+        Normal,
+        Or,
+        Pnoise,
+        Psnoise,
+        Radians,
+        Raytype,
+        Select,
+        Shl,
+        Shr,
+        Sincos,
+        Sinh,
+        Snoise,
+        Startswith,
+        Stof,
+        Stoi,
+        Strlen,
+        Substr,
+        Tanh,
+        Trunc,
+        Useparam,
+        While,
+        Xor,
     ]
 };
 

@@ -1,0 +1,87 @@
+//! Reading and writing float operands, with and without derivatives.
+
+use glam::Vec3;
+
+use super::layout::F;
+use crate::noise::Dual2;
+
+pub type D = Dual2<f32>;
+
+#[inline]
+fn at(o: F, k: u32) -> usize {
+    (o.off + if o.n == 1 { 0 } else { k }) as usize
+}
+
+/// Value `k` (a one-value operand broadcasts).
+#[inline]
+pub fn get(f: &[f32], o: F, k: u32) -> f32 {
+    f[at(o, k)]
+}
+
+/// Value `k` with its partials (zero when the operand carries none).
+#[inline]
+pub fn getd(f: &[f32], o: F, k: u32) -> D {
+    let i = at(o, k);
+    if o.dstride == 0 {
+        D::constant(f[i])
+    } else {
+        let s = o.dstride as usize;
+        D::new(f[i], f[i + s], f[i + 2 * s])
+    }
+}
+
+/// Stores value `k` and, when the destination carries them, its partials.
+#[inline]
+pub fn putd(f: &mut [f32], o: F, k: u32, v: D) {
+    let i = (o.off + k) as usize;
+    f[i] = v.val;
+    if o.dstride != 0 {
+        let s = o.dstride as usize;
+        f[i + s] = v.dx;
+        f[i + 2 * s] = v.dy;
+    }
+}
+
+/// Stores a plain value and clears the partials a derivative-carrying destination has.
+#[inline]
+pub fn put_plain(f: &mut [f32], o: F, k: u32, v: f32) {
+    putd(f, o, k, D::constant(v));
+}
+
+pub fn get3(f: &[f32], o: F) -> Vec3 {
+    Vec3::new(get(f, o, 0), get(f, o, 1), get(f, o, 2))
+}
+
+pub fn get3d(f: &[f32], o: F) -> Dual2<Vec3> {
+    Dual2::<Vec3>::from_components([getd(f, o, 0), getd(f, o, 1), getd(f, o, 2)])
+}
+
+pub fn put3(f: &mut [f32], o: F, v: Vec3) {
+    for k in 0..3 {
+        put_plain(f, o, k, v[k as usize]);
+    }
+}
+
+pub fn put3d(f: &mut [f32], o: F, v: Dual2<Vec3>) {
+    for k in 0..3 {
+        putd(f, o, k, v.component(k as usize));
+    }
+}
+
+/// A matrix operand as glam reads it (OSL's row-major numbers are glam's columns).
+pub fn get_m(f: &[f32], o: F) -> glam::Mat4 {
+    let s = o.off as usize;
+    let mut a = [0.0; 16];
+    if o.n == 1 {
+        a.fill(f[s]);
+    } else {
+        a.copy_from_slice(&f[s..s + 16]);
+    }
+    glam::Mat4::from_cols_array(&a)
+}
+
+pub fn put_m(f: &mut [f32], o: F, m: glam::Mat4) {
+    for (k, v) in m.to_cols_array().iter().enumerate() {
+        put_plain(f, o, k as u32, *v);
+    }
+}

@@ -1,0 +1,729 @@
+//! Building a shader group: layers (a `.oso` master plus instance values), connections
+//! between their parameters, one register image and one instruction vector for all of it.
+//!
+//! Parameter values resolve as OSL does: a connection, else the instance value, else the
+//! geometry's primitive variable of that name for `lockgeom=0` parameters, else the
+//! parameter's init code (`%initexpr`), else its literal default.
+
+use std::collections::HashMap;
+use std::fmt;
+use std::ops::Range;
+use std::sync::Arc;
+
+use super::inst::Inst;
+use super::layout::{Class, F, Regs, Slot};
+use super::lower::{Lowerer, OpOrigin};
+use super::strings::StringTable;
+use crate::closure::ClosureRegistry;
+use crate::oso::{BaseType, OsoFile, SymKind, Symbol, Values};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroupError {
+    pub message: String,
+}
+
+impl GroupError {
+    pub fn new(message: impl Into<String>) -> Self {
+        GroupError {
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for GroupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for GroupError {}
+
+/// An instance value for a parameter, flat (a color is 3 floats).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    Int(Vec<i32>),
+    Float(Vec<f32>),
+    Str(Vec<String>),
+}
+
+/// One layer of a group.
+#[derive(Clone, Debug)]
+pub struct LayerSpec {
+    pub name: String,
+    pub shader: Arc<OsoFile>,
+    pub values: Vec<(String, ParamValue)>,
+}
+
+/// `src_layer.src_param → dst_layer.dst_param`. A parameter may name a struct field
+/// (`tex.s`), an array element or a triple component (`Cout[1]`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ConnectionSpec {
+    pub src_layer: String,
+    pub src_param: String,
+    pub dst_layer: String,
+    pub dst_param: String,
+}
+
+/// A built layer.
+#[derive(Clone, Debug)]
+pub struct Layer {
+    pub name: String,
+    pub shader: Arc<OsoFile>,
+    pub(crate) slots: Vec<Slot>,
+    pub(crate) code: Range<u32>,
+}
+
+/// A connection as the VM runs it: run `src_layer`, then `copy`.
+#[derive(Clone, Debug)]
+pub(crate) struct Conn {
+    pub src_layer: u32,
+    pub copy: Inst,
+}
+
+/// The shared shader globals of a group: every layer's `global` symbols alias these.
+#[derive(Clone, Debug)]
+pub(crate) struct GlobalSlots {
+    pub p: F,
+    pub i: F,
+    pub n: F,
+    pub ng: F,
+    pub u: F,
+    pub v: F,
+    pub dpdu: F,
+    pub dpdv: F,
+    pub ps: F,
+    pub time: F,
+    pub dtime: F,
+    pub dpdtime: F,
+    pub ci: u32,
+}
+
+/// A compiled shader network, immutable and shared by every thread that shades with it.
+#[derive(Clone, Debug)]
+pub struct ShaderGroup {
+    pub(crate) layers: Vec<Layer>,
+    pub(crate) conns: Vec<Conn>,
+    pub(crate) code: Vec<Inst>,
+    pub(crate) init: Regs,
+    pub(crate) strings: StringTable,
+    pub(crate) globals: GlobalSlots,
+    pub(crate) origins: Vec<OpOrigin>,
+    /// Layers run before the entry layer whatever is read: those nothing is connected from.
+    pub(crate) eager: Vec<u32>,
+    pub(crate) registry: Arc<ClosureRegistry>,
+    warnings: Vec<String>,
+}
+
+impl ShaderGroup {
+    /// Builds a group. The last layer is the entry; connections must go from a layer to a
+    /// later one.
+    pub fn build(
+        layers: &[LayerSpec],
+        connections: &[ConnectionSpec],
+        registry: Arc<ClosureRegistry>,
+    ) -> Result<ShaderGroup, GroupError> {
+        Builder::new(layers, connections, registry)?.build()
+    }
+
+    /// A single-layer group.
+    pub fn single(
+        shader: Arc<OsoFile>,
+        values: Vec<(String, ParamValue)>,
+        registry: Arc<ClosureRegistry>,
+    ) -> Result<ShaderGroup, GroupError> {
+        let name = shader.name.clone();
+        Self::build(
+            &[LayerSpec {
+                name,
+                shader,
+                values,
+            }],
+            &[],
+            registry,
+        )
+    }
+
+    pub fn layers(&self) -> &[Layer] {
+        &self.layers
+    }
+
+    pub fn layer_index(&self, name: &str) -> Option<usize> {
+        self.layers.iter().position(|l| l.name == name)
+    }
+
+    /// Load-time warnings (unknown closures, ignored options, unknown parameters), each once.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    pub fn registry(&self) -> &Arc<ClosureRegistry> {
+        &self.registry
+    }
+
+    /// Instructions in the whole group (a size measure for tests and benchmarks).
+    pub fn instruction_count(&self) -> usize {
+        self.code.len()
+    }
+}
+
+struct Builder<'a> {
+    specs: &'a [LayerSpec],
+    conns: Vec<(u32, String, u32, String)>,
+    registry: Arc<ClosureRegistry>,
+}
+
+/// `name`, `name[3]` → ("name", Some(3)).
+fn split_index(param: &str) -> (&str, Option<u32>) {
+    if let Some(open) = param.rfind('[')
+        && param.ends_with(']')
+        && let Ok(i) = param[open + 1..param.len() - 1].parse::<u32>()
+    {
+        return (&param[..open], Some(i));
+    }
+    (param, None)
+}
+
+fn class_of(sym: &Symbol) -> Class {
+    if sym.ty.closure {
+        Class::Closure
+    } else {
+        match sym.ty.base {
+            BaseType::Int => Class::Int,
+            BaseType::String => Class::Str,
+            BaseType::Struct => Class::None,
+            _ => Class::Float,
+        }
+    }
+}
+
+fn is_interpolated(sym: &Symbol) -> bool {
+    sym.meta("lockgeom").and_then(|m| m.int()) == Some(0)
+        || sym.meta("interpolated").and_then(|m| m.int()) == Some(1)
+}
+
+impl<'a> Builder<'a> {
+    fn new(
+        specs: &'a [LayerSpec],
+        connections: &[ConnectionSpec],
+        registry: Arc<ClosureRegistry>,
+    ) -> Result<Self, GroupError> {
+        if specs.is_empty() {
+            return Err(GroupError::new("a shader group needs at least one layer"));
+        }
+        let index = |name: &str| -> Result<u32, GroupError> {
+            specs
+                .iter()
+                .position(|l| l.name == name)
+                .map(|i| i as u32)
+                .ok_or_else(|| GroupError::new(format!("no layer named \"{name}\"")))
+        };
+        let mut conns = Vec::new();
+        for c in connections {
+            let (s, d) = (index(&c.src_layer)?, index(&c.dst_layer)?);
+            if s >= d {
+                return Err(GroupError::new(format!(
+                    "connection {}.{} -> {}.{}: a layer can only feed a later layer",
+                    c.src_layer, c.src_param, c.dst_layer, c.dst_param
+                )));
+            }
+            conns.push((s, c.src_param.clone(), d, c.dst_param.clone()));
+        }
+        Ok(Builder {
+            specs,
+            conns,
+            registry,
+        })
+    }
+
+    fn param<'s>(
+        &self,
+        layer: u32,
+        param: &'s str,
+    ) -> Result<(&'a Symbol, usize, Option<u32>), GroupError> {
+        let spec = &self.specs[layer as usize];
+        let (name, index) = match spec.shader.find(param) {
+            Some(_) => (param, None),
+            None => split_index(param),
+        };
+        let id = spec.shader.find(name).ok_or_else(|| {
+            GroupError::new(format!(
+                "layer \"{}\" (shader {}) has no parameter \"{name}\"",
+                spec.name, spec.shader.name
+            ))
+        })?;
+        let sym = spec.shader.symbol(id);
+        if !sym.is_param() {
+            return Err(GroupError::new(format!(
+                "\"{name}\" of layer \"{}\" is not a parameter",
+                spec.name
+            )));
+        }
+        Ok((sym, id.index(), index))
+    }
+
+    fn build(self) -> Result<ShaderGroup, GroupError> {
+        let n = self.specs.len();
+        let mut regs = Regs::default();
+        let mut strings = StringTable::default();
+        let mut warnings = Vec::new();
+        let globals = alloc_globals(&mut regs);
+
+        // Resolve connection endpoints and decide which layers need derivatives throughout.
+        let mut ends = Vec::new();
+        for (s, sp, d, dp) in &self.conns {
+            let src = self.param(*s, sp)?;
+            let dst = self.param(*d, dp)?;
+            if !src.0.is_output() {
+                warnings.push(format!(
+                    "connection from \"{}.{sp}\", which is not an output parameter",
+                    self.specs[*s as usize].name
+                ));
+            }
+            ends.push((src, dst));
+        }
+        let mut all_derivs = vec![false; n];
+        for l in (0..n).rev() {
+            let wants = self
+                .conns
+                .iter()
+                .zip(&ends)
+                .any(|((s, _, d, _), (_, dst))| {
+                    *s as usize == l && (dst.0.derivs || all_derivs[*d as usize])
+                });
+            all_derivs[l] = wants;
+        }
+
+        // Storage for every layer.
+        let mut layers = Vec::with_capacity(n);
+        for (l, spec) in self.specs.iter().enumerate() {
+            let mut slots = Vec::with_capacity(spec.shader.symbols.len());
+            let values: HashMap<&str, &ParamValue> =
+                spec.values.iter().map(|(k, v)| (k.as_str(), v)).collect();
+            for (name, _) in &spec.values {
+                match spec.shader.find(name) {
+                    Some(id) if spec.shader.symbol(id).is_param() => {}
+                    _ => warnings.push(format!(
+                        "layer \"{}\" (shader {}) has no parameter \"{name}\": value ignored",
+                        spec.name, spec.shader.name
+                    )),
+                }
+            }
+            for sym in &spec.shader.symbols {
+                if sym.kind == SymKind::Global {
+                    slots.push(global_slot(
+                        &globals,
+                        &mut regs,
+                        sym,
+                        &mut warnings,
+                        &spec.name,
+                    ));
+                    continue;
+                }
+                let class = class_of(sym);
+                let inst = if sym.is_param() {
+                    values.get(sym.name.as_str()).copied()
+                } else {
+                    None
+                };
+                let comps = sym.ty.base.components().max(1);
+                let len = match (sym.ty.is_unsized_array(), inst) {
+                    (true, Some(v)) => (param_len(v) / comps).max(1),
+                    _ => sym.array_len().max(if sym.ty.is_array() { 0 } else { 1 }),
+                } as u32;
+                let derivs = class == Class::Float && (sym.derivs || all_derivs[l]);
+                let slot = regs.alloc(class, sym.ty.base, len, sym.ty.is_array(), derivs);
+                let init = inst
+                    .map(|v| v.as_values())
+                    .unwrap_or_else(|| sym.values.clone());
+                if let Some(v) = inst {
+                    check_value(spec, sym, v, &slot)?;
+                }
+                write_values(&mut regs, &mut strings, &slot, &init);
+                slots.push(slot);
+            }
+            layers.push(Layer {
+                name: spec.name.clone(),
+                shader: spec.shader.clone(),
+                slots,
+                code: 0..0,
+            });
+        }
+
+        // Connections become copies run after the source layer.
+        let mut conns = Vec::new();
+        let mut connected: Vec<HashMap<u32, Vec<u32>>> = vec![HashMap::new(); n];
+        let mut state: Vec<HashMap<u32, i32>> = vec![HashMap::new(); n];
+        for ((s, sp, d, dp), ((_, si, sidx), (_, di, didx))) in self.conns.iter().zip(&ends) {
+            let src = narrow(layers[*s as usize].slots[*si], *sidx, sp)?;
+            let dst = narrow(layers[*d as usize].slots[*di], *didx, dp)?;
+            let copy = copy_inst(src, dst).ok_or_else(|| {
+                GroupError::new(format!(
+                    "cannot connect {}.{sp} to {}.{dp}: the types do not match",
+                    self.specs[*s as usize].name, self.specs[*d as usize].name
+                ))
+            })?;
+            connected[*d as usize]
+                .entry(*di as u32)
+                .or_default()
+                .push(conns.len() as u32);
+            *state[*d as usize].entry(*di as u32).or_default() |= 1;
+            *state[*s as usize].entry(*si as u32).or_default() |= 2;
+            conns.push(Conn {
+                src_layer: *s,
+                copy,
+            });
+        }
+
+        // Code.
+        let mut code = Vec::new();
+        let mut origins = Vec::new();
+        for (l, spec) in self.specs.iter().enumerate() {
+            let file = &*spec.shader;
+            file.check_supported()
+                .map_err(|e| GroupError::new(format!("layer \"{}\": {e}", spec.name)))?;
+            let start = code.len() as u32;
+            let slots = layers[l].slots.clone();
+            let mut low = Lowerer::new(
+                file,
+                l as u32,
+                &spec.name,
+                &slots,
+                &mut regs,
+                &mut strings,
+                &mut code,
+                &mut origins,
+                &connected[l],
+                &state[l],
+                &self.registry,
+                &mut warnings,
+            );
+            for (id, sym) in file.params() {
+                let has_value = spec.values.iter().any(|(k, _)| *k == sym.name);
+                if has_value || connected[l].contains_key(&id.0) || sym.ty.is_struct() {
+                    continue;
+                }
+                let section = file.flow.init(id);
+                if !is_interpolated(sym) {
+                    if let Some(s) = section {
+                        low.section(&s.body)?;
+                    }
+                    continue;
+                }
+                // A primitive variable of the parameter's name wins over its default.
+                let found = low.tmp_i(1);
+                let name = low.const_s(&sym.name);
+                let slot = slots[id.index()];
+                low.emit(Inst::GetAttribute(Box::new(super::inst::GetAttr {
+                    result: found,
+                    object: None,
+                    name,
+                    index: None,
+                    dst: slot_val(slot),
+                })));
+                if let Some(s) = section {
+                    let missing = low.tmp_i(1);
+                    let zero = low.const_i(0);
+                    low.emit(Inst::CmpI {
+                        op: super::inst::Cmp::Eq,
+                        dst: missing,
+                        a: found,
+                        b: zero,
+                    });
+                    low.section_guarded(missing, &s.body)?;
+                }
+            }
+            if let Some(main) = file.flow.main() {
+                low.section(&main.body)?;
+            }
+            low.finish();
+            layers[l].code = start..code.len() as u32;
+        }
+
+        let eager = (0..n as u32 - 1)
+            .filter(|l| !conns.iter().any(|c| c.src_layer == *l))
+            .collect();
+        let mut seen = std::collections::HashSet::new();
+        warnings.retain(|w| seen.insert(w.clone()));
+        Ok(ShaderGroup {
+            layers,
+            conns,
+            code,
+            init: regs,
+            strings,
+            globals,
+            origins,
+            eager,
+            registry: self.registry,
+            warnings,
+        })
+    }
+}
+
+impl ParamValue {
+    fn as_values(&self) -> Values {
+        match self {
+            ParamValue::Int(v) => Values::Int(v.clone()),
+            ParamValue::Float(v) => Values::Float(v.clone()),
+            ParamValue::Str(v) => Values::String(v.clone()),
+        }
+    }
+}
+
+fn param_len(v: &ParamValue) -> usize {
+    match v {
+        ParamValue::Int(v) => v.len(),
+        ParamValue::Float(v) => v.len(),
+        ParamValue::Str(v) => v.len(),
+    }
+}
+
+fn check_value(
+    spec: &LayerSpec,
+    sym: &Symbol,
+    v: &ParamValue,
+    slot: &Slot,
+) -> Result<(), GroupError> {
+    let fits = matches!(
+        (slot.class, v),
+        (Class::Float, ParamValue::Float(_) | ParamValue::Int(_))
+            | (Class::Int, ParamValue::Int(_))
+            | (Class::Str, ParamValue::Str(_))
+    );
+    let n = param_len(v) as u32;
+    if !fits || !(n == slot.total() || (n == 1 && slot.comps > 1 && !slot.array)) {
+        return Err(GroupError::new(format!(
+            "layer \"{}\": parameter \"{}\" is {} but was given {n} {} value(s)",
+            spec.name,
+            sym.name,
+            sym.ty,
+            match v {
+                ParamValue::Int(_) => "int",
+                ParamValue::Float(_) => "float",
+                ParamValue::Str(_) => "string",
+            }
+        )));
+    }
+    Ok(())
+}
+
+/// Writes defaults or instance values into a slot: a single float fills a triple, or a
+/// matrix's diagonal.
+fn write_values(regs: &mut Regs, strings: &mut StringTable, slot: &Slot, values: &Values) {
+    let total = slot.total() as usize;
+    let off = slot.off as usize;
+    match (slot.class, values) {
+        (Class::Float, Values::Float(_) | Values::Int(_)) => {
+            let v: Vec<f32> = match values {
+                Values::Float(v) => v.clone(),
+                Values::Int(v) => v.iter().map(|&i| i as f32).collect(),
+                _ => unreachable!(),
+            };
+            let dst = &mut regs.f[off..off + total];
+            if v.len() == 1 && slot.comps == 16 && !slot.array {
+                for k in 0..4 {
+                    dst[k * 5] = v[0];
+                }
+            } else if v.len() == 1 {
+                dst.fill(v[0]);
+            } else {
+                for (d, s) in dst.iter_mut().zip(&v) {
+                    *d = *s;
+                }
+            }
+        }
+        (Class::Int, Values::Int(v)) => {
+            for (d, s) in regs.i[off..off + total].iter_mut().zip(v) {
+                *d = *s;
+            }
+        }
+        (Class::Int, Values::Float(v)) => {
+            for (d, s) in regs.i[off..off + total].iter_mut().zip(v) {
+                *d = *s as i32;
+            }
+        }
+        (Class::Str, Values::String(v)) => {
+            for (d, s) in regs.s[off..off + total].iter_mut().zip(v) {
+                *d = strings.intern(s);
+            }
+        }
+        _ => {}
+    }
+}
+
+fn alloc_globals(regs: &mut Regs) -> GlobalSlots {
+    let mut f = |base: BaseType| regs.alloc(Class::Float, base, 1, false, true).f();
+    let p = f(BaseType::Point);
+    let i = f(BaseType::Vector);
+    let n = f(BaseType::Normal);
+    let ng = f(BaseType::Normal);
+    let u = f(BaseType::Float);
+    let v = f(BaseType::Float);
+    let dpdu = f(BaseType::Vector);
+    let dpdv = f(BaseType::Vector);
+    let ps = f(BaseType::Point);
+    let time = f(BaseType::Float);
+    let dtime = f(BaseType::Float);
+    let dpdtime = f(BaseType::Vector);
+    let ci = regs
+        .alloc(Class::Closure, BaseType::Color, 1, false, false)
+        .off;
+    GlobalSlots {
+        p,
+        i,
+        n,
+        ng,
+        u,
+        v,
+        dpdu,
+        dpdv,
+        ps,
+        time,
+        dtime,
+        dpdtime,
+        ci,
+    }
+}
+
+fn global_slot(
+    g: &GlobalSlots,
+    regs: &mut Regs,
+    sym: &Symbol,
+    warnings: &mut Vec<String>,
+    layer: &str,
+) -> Slot {
+    let f = match sym.name.as_str() {
+        "P" => Some(g.p),
+        "I" => Some(g.i),
+        "N" => Some(g.n),
+        "Ng" => Some(g.ng),
+        "u" => Some(g.u),
+        "v" => Some(g.v),
+        "dPdu" => Some(g.dpdu),
+        "dPdv" => Some(g.dpdv),
+        "Ps" => Some(g.ps),
+        "time" => Some(g.time),
+        "dtime" => Some(g.dtime),
+        "dPdtime" => Some(g.dpdtime),
+        _ => None,
+    };
+    match (f, sym.name.as_str()) {
+        (Some(f), _) => Slot {
+            class: Class::Float,
+            base: sym.ty.base,
+            off: f.off,
+            comps: f.n,
+            len: 1,
+            array: false,
+            derivs: true,
+        },
+        (None, "Ci") => Slot {
+            class: Class::Closure,
+            base: BaseType::Color,
+            off: g.ci,
+            comps: 1,
+            len: 1,
+            array: false,
+            derivs: false,
+        },
+        _ => {
+            warnings.push(format!(
+                "layer \"{layer}\": unknown global \"{}\" reads as zero",
+                sym.name
+            ));
+            regs.alloc(Class::Float, sym.ty.base, 1, false, false)
+        }
+    }
+}
+
+fn slot_val(s: Slot) -> super::inst::Val {
+    use super::inst::Val;
+    match s.class {
+        Class::Float => Val::F {
+            f: s.f(),
+            base: s.base,
+        },
+        Class::Int => Val::I {
+            off: s.off,
+            n: s.total(),
+        },
+        Class::Str => Val::S {
+            off: s.off,
+            n: s.total(),
+        },
+        Class::Closure => Val::C {
+            off: s.off,
+            n: s.len,
+        },
+        Class::None => Val::I { off: 0, n: 0 },
+    }
+}
+
+/// The part of a slot a connection names: one array element or one component.
+fn narrow(s: Slot, index: Option<u32>, name: &str) -> Result<Slot, GroupError> {
+    let Some(i) = index else { return Ok(s) };
+    let (comps, count) = if s.array {
+        (s.comps, s.len)
+    } else {
+        (1, s.comps)
+    };
+    if i >= count {
+        return Err(GroupError::new(format!(
+            "\"{name}\": index {i} is out of range"
+        )));
+    }
+    if s.class == Class::Closure {
+        return Ok(Slot {
+            off: s.off + i,
+            len: 1,
+            array: false,
+            ..s
+        });
+    }
+    // A narrowed float keeps the derivative blocks of the whole symbol.
+    Ok(Slot {
+        off: s.off + i * comps,
+        comps,
+        len: 1,
+        array: false,
+        base: if comps == 1 { BaseType::Float } else { s.base },
+        derivs: false,
+        ..s
+    })
+}
+
+fn copy_inst(src: Slot, dst: Slot) -> Option<Inst> {
+    Some(match (src.class, dst.class) {
+        (Class::Float, Class::Float) => {
+            let (sf, df) = (src.f(), dst.f());
+            if sf.n != df.n && sf.n != 1 {
+                return None;
+            }
+            Inst::CopyF { dst: df, src: sf }
+        }
+        (Class::Int, Class::Float) => Inst::IntToFloat {
+            dst: dst.f(),
+            src: src.off,
+        },
+        (Class::Float, Class::Int) if src.total() == dst.total() => Inst::FloatToInt {
+            dst: dst.off,
+            src: src.f(),
+            n: dst.total(),
+        },
+        (Class::Int, Class::Int) if src.total() == dst.total() => Inst::CopyI {
+            dst: dst.off,
+            src: src.off,
+            n: dst.total(),
+        },
+        (Class::Str, Class::Str) => Inst::CopyS {
+            dst: dst.off,
+            src: src.off,
+            n: dst.total().min(src.total()),
+        },
+        (Class::Closure, Class::Closure) => Inst::CopyC {
+            dst: dst.off,
+            src: src.off,
+            n: dst.len.min(src.len),
+        },
+        _ => return None,
+    })
+}

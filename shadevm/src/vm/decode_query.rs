@@ -1,0 +1,380 @@
+//! Decoding noise, closures, messages, strings, textures and renderer queries.
+
+use std::sync::Arc;
+
+use super::build::GroupError;
+use super::inst::{ClosureOp, GetAttr, Inst, Message, NoiseOp, TexOption, TextureOp, Val};
+use super::layout::Class;
+use super::lower::Lowerer;
+use crate::closure::ParamType;
+use crate::noise::{NameSource, NoiseKind};
+use crate::oso::{Opcode, SymbolId};
+
+impl Lowerer<'_> {
+    pub fn decode_query(&mut self, pc: u32) -> Result<(), GroupError> {
+        use Opcode::*;
+        let ins = &self.file.code[pc as usize];
+        let a = ins.args.clone();
+        match ins.opcode {
+            Noise | Snoise | Pnoise | Psnoise | Cellnoise | Hashnoise => {
+                self.noise(pc, ins.opcode, &a)
+            }
+            Closure => self.closure(pc, &a),
+            Printf | Warning | Error | Format => {
+                let (kind, rest) = match ins.opcode {
+                    Printf => (Message::Printf, &a[..]),
+                    Warning => (Message::Warning, &a[..]),
+                    Error => (Message::Error, &a[..]),
+                    _ => {
+                        if a.is_empty() {
+                            return Err(self.err(pc, "format needs a result"));
+                        }
+                        (Message::Format(self.slot(a[0]).off), &a[1..])
+                    }
+                };
+                let Some((&fmt, args)) = rest.split_first() else {
+                    return Err(self.err(pc, "needs a format string"));
+                };
+                if !self.is_string(fmt) {
+                    return Err(self.err(pc, "the format must be a string"));
+                }
+                let args = args.iter().map(|s| self.val(*s)).collect::<Vec<_>>();
+                self.emit(Inst::Printf(Box::new(super::inst::Printf {
+                    kind,
+                    fmt: self.slot(fmt).off,
+                    args: args.into(),
+                })));
+                Ok(())
+            }
+            Concat => {
+                let parts = a[1..].iter().map(|s| self.slot(*s).off).collect::<Vec<_>>();
+                self.emit(Inst::Concat {
+                    dst: self.slot(a[0]).off,
+                    parts: parts.into(),
+                });
+                Ok(())
+            }
+            Strlen | Stoi if a.len() == 2 && self.is_string(a[1]) => {
+                let (d, s) = (self.slot(a[0]).off, self.slot(a[1]).off);
+                self.emit(if ins.opcode == Strlen {
+                    Inst::Strlen { dst: d, s }
+                } else {
+                    Inst::Stoi { dst: d, s }
+                });
+                Ok(())
+            }
+            Stof if a.len() == 2 => {
+                let d = self.slot(a[0]);
+                self.emit(Inst::Stof {
+                    dst: d.f(),
+                    s: self.slot(a[1]).off,
+                });
+                Ok(())
+            }
+            Startswith | Endswith if a.len() == 3 => {
+                self.emit(Inst::StartsWith {
+                    dst: self.slot(a[0]).off,
+                    s: self.slot(a[1]).off,
+                    sub: self.slot(a[2]).off,
+                    ends: ins.opcode == Endswith,
+                });
+                Ok(())
+            }
+            Substr if a.len() == 4 => {
+                self.emit(Inst::Substr {
+                    dst: self.slot(a[0]).off,
+                    s: self.slot(a[1]).off,
+                    start: self.slot(a[2]).off,
+                    len: self.slot(a[3]).off,
+                });
+                Ok(())
+            }
+            Getchar if a.len() == 3 => {
+                self.emit(Inst::Getchar {
+                    dst: self.slot(a[0]).off,
+                    s: self.slot(a[1]).off,
+                    idx: self.slot(a[2]).off,
+                });
+                Ok(())
+            }
+            Surfacearea if !a.is_empty() => {
+                let d = self.slot(a[0]);
+                self.emit(Inst::SurfaceArea { dst: d.f() });
+                Ok(())
+            }
+            Raytype if a.len() == 2 => {
+                self.emit(Inst::RayType {
+                    dst: self.slot(a[0]).off,
+                    name: self.slot(a[1]).off,
+                });
+                Ok(())
+            }
+            Backfacing if !a.is_empty() => {
+                self.emit(Inst::Backfacing {
+                    dst: self.slot(a[0]).off,
+                });
+                Ok(())
+            }
+            Isconnected if a.len() == 2 => {
+                let value = self.connection_state.get(&a[1].0).copied().unwrap_or(0);
+                self.emit(Inst::IsConnected {
+                    dst: self.slot(a[0]).off,
+                    value,
+                });
+                Ok(())
+            }
+            Getattribute => self.getattribute(pc, &a),
+            Texture => self.texture(pc, &a),
+            op => Err(self.err(pc, format!("the VM cannot run {op} with these arguments"))),
+        }
+    }
+
+    /// Any symbol as a message or closure argument.
+    pub fn val(&self, s: SymbolId) -> Val {
+        let slot = self.slot(s);
+        match slot.class {
+            Class::Float => Val::F {
+                f: slot.f(),
+                base: slot.base,
+            },
+            Class::Int => Val::I {
+                off: slot.off,
+                n: slot.total(),
+            },
+            Class::Str => Val::S {
+                off: slot.off,
+                n: slot.total(),
+            },
+            Class::Closure => Val::C {
+                off: slot.off,
+                n: slot.len,
+            },
+            Class::None => Val::I { off: 0, n: 0 },
+        }
+    }
+
+    fn const_string(&self, s: SymbolId) -> Option<&str> {
+        self.sym(s).const_string()
+    }
+
+    fn noise(&mut self, pc: u32, opcode: Opcode, a: &[SymbolId]) -> Result<(), GroupError> {
+        if a.len() < 2 {
+            return Err(self.err(pc, "needs a result and a position"));
+        }
+        let d = self.slot(a[0]);
+        let named = self.is_string(a[1]);
+        let rest = &a[if named { 2 } else { 1 }..];
+        let periodic = matches!(opcode, Opcode::Pnoise | Opcode::Psnoise);
+        let default = match opcode {
+            Opcode::Noise | Opcode::Pnoise => NoiseKind::UPerlin,
+            Opcode::Snoise | Opcode::Psnoise => NoiseKind::Perlin,
+            Opcode::Cellnoise => NoiseKind::Cell,
+            _ => NoiseKind::Hash,
+        };
+        let (kind, name) = if named {
+            match self.const_string(a[1]) {
+                Some(n) => match NoiseKind::resolve(n, periodic, NameSource::Constant) {
+                    Ok(k) => (Some(k), None),
+                    Err(e) => return Err(self.err(pc, e)),
+                },
+                None => (None, Some(self.slot(a[1]).off)),
+            }
+        } else {
+            (Some(default), None)
+        };
+        let mut f = Vec::new();
+        for s in rest {
+            f.push(self.fl(pc, self.slot(*s))?);
+        }
+        let (p, t, pp, pt) = match (periodic, f.len()) {
+            (false, 1) => (f[0], None, None, None),
+            (false, 2) => (f[0], Some(f[1]), None, None),
+            (true, 2) => (f[0], None, Some(f[1]), None),
+            (true, 4) => (f[0], Some(f[1]), Some(f[2]), Some(f[3])),
+            _ => return Err(self.err(pc, "unexpected noise arguments")),
+        };
+        let dst = match d.class {
+            Class::Float => d.f(),
+            _ => return Err(self.err(pc, "noise gives a float or a triple")),
+        };
+        self.emit(Inst::Noise(Box::new(NoiseOp {
+            kind,
+            name,
+            periodic,
+            dst,
+            p,
+            t,
+            pp,
+            pt,
+        })));
+        Ok(())
+    }
+
+    fn closure(&mut self, pc: u32, a: &[SymbolId]) -> Result<(), GroupError> {
+        if a.len() < 2 {
+            return Err(self.err(pc, "needs a result and a name"));
+        }
+        let d = self.slot(a[0]);
+        let weighted = !self.is_string(a[1]);
+        let (weight, name_at) = if weighted {
+            (Some(self.fl(pc, self.slot(a[1]))?), 2)
+        } else {
+            (None, 1)
+        };
+        let Some(name) = a.get(name_at).and_then(|s| self.const_string(*s)) else {
+            return Err(self.err(pc, "the closure name must be a constant string"));
+        };
+        let Some(id) = self.registry.lookup(name) else {
+            self.warn(
+                pc,
+                format!("unknown closure \"{name}\": it contributes black"),
+            );
+            self.emit(Inst::NullC { dst: d.off, n: 1 });
+            return Ok(());
+        };
+        let decl = self.registry.decl(id);
+        let nparams = decl.params.len();
+        let rest = &a[name_at + 1..];
+        if rest.len() < nparams {
+            return Err(self.err(
+                pc,
+                format!(
+                    "closure \"{name}\" takes {nparams} arguments, {} given",
+                    rest.len()
+                ),
+            ));
+        }
+        let mut args = Vec::with_capacity(nparams);
+        for (k, (s, ty)) in rest.iter().zip(decl.params.iter()).enumerate() {
+            let v = self.val(*s);
+            let ok = matches!(
+                (ty, v),
+                (ParamType::Float, Val::F { .. } | Val::I { .. })
+                    | (ParamType::Int, Val::I { .. } | Val::F { .. })
+                    | (ParamType::Triple, Val::F { .. } | Val::I { .. })
+                    | (ParamType::String, Val::S { .. })
+                    | (ParamType::Closure, Val::C { .. })
+            );
+            if !ok {
+                return Err(self.err(
+                    pc,
+                    format!("closure \"{name}\": argument {} has the wrong type", k + 1),
+                ));
+            }
+            args.push(v);
+        }
+        let kw = &rest[nparams..];
+        if !kw.len().is_multiple_of(2) {
+            return Err(self.err(pc, format!("closure \"{name}\": a keyword has no value")));
+        }
+        let mut keywords = Vec::new();
+        for pair in kw.chunks(2) {
+            let Some(k) = self.const_string(pair[0]) else {
+                return Err(self.err(
+                    pc,
+                    format!("closure \"{name}\": keywords must be constant strings"),
+                ));
+            };
+            keywords.push((Arc::<str>::from(k), self.val(pair[1])));
+        }
+        self.emit(Inst::Closure(Box::new(ClosureOp {
+            dst: d.off,
+            weight,
+            id,
+            args: args.into(),
+            keywords: keywords.into(),
+        })));
+        Ok(())
+    }
+
+    fn getattribute(&mut self, pc: u32, a: &[SymbolId]) -> Result<(), GroupError> {
+        // getattribute res [object] name [index] dest
+        let (object, name, index, dest) = match a.len() {
+            3 => (None, a[1], None, a[2]),
+            4 if self.is_string(a[2]) => (Some(a[1]), a[2], None, a[3]),
+            4 => (None, a[1], Some(a[2]), a[3]),
+            5 => (Some(a[1]), a[2], Some(a[3]), a[4]),
+            _ => return Err(self.err(pc, "unexpected getattribute arguments")),
+        };
+        self.emit(Inst::GetAttribute(Box::new(GetAttr {
+            result: self.slot(a[0]).off,
+            object: object.map(|o| self.slot(o).off),
+            name: self.slot(name).off,
+            index: index.map(|i| self.slot(i).off),
+            dst: self.val(dest),
+        })));
+        Ok(())
+    }
+
+    fn texture(&mut self, pc: u32, a: &[SymbolId]) -> Result<(), GroupError> {
+        if a.len() < 4 {
+            return Err(self.err(pc, "needs a result, a file name, s and t"));
+        }
+        let d = self.slot(a[0]);
+        let file = self.slot(a[1]).off;
+        let s = self.fl(pc, self.slot(a[2]))?;
+        let t = self.fl(pc, self.slot(a[3]))?;
+        let mut rest = &a[4..];
+        let derivs = if rest.len() >= 4 && !self.is_string(rest[0]) {
+            let mut f = [s; 4];
+            for (k, x) in rest[..4].iter().enumerate() {
+                f[k] = self.fl(pc, self.slot(*x))?;
+            }
+            rest = &rest[4..];
+            Some(f)
+        } else {
+            None
+        };
+        if !rest.len().is_multiple_of(2) {
+            return Err(self.err(pc, "a texture option has no value"));
+        }
+        let mut options = Vec::new();
+        for pair in rest.chunks(2) {
+            let Some(name) = self.const_string(pair[0]) else {
+                return Err(self.err(pc, "texture option names must be constant strings"));
+            };
+            const KNOWN: &[&str] = &[
+                "wrap",
+                "swrap",
+                "twrap",
+                "interp",
+                "blur",
+                "sblur",
+                "tblur",
+                "width",
+                "swidth",
+                "twidth",
+                "firstchannel",
+                "missingcolor",
+                "missingalpha",
+                "fill",
+                "alpha",
+                "subimage",
+                "colorspace",
+                "time",
+            ];
+            if !KNOWN.contains(&name) {
+                self.warn(pc, format!("texture option \"{name}\" is ignored"));
+                continue;
+            }
+            options.push(TexOption {
+                name: Arc::from(name),
+                value: self.val(pair[1]),
+            });
+        }
+        if d.class != Class::Float {
+            return Err(self.err(pc, "texture gives a float or a color"));
+        }
+        let op = self.origin(pc);
+        self.emit(Inst::Texture(Box::new(TextureOp {
+            dst: d.f(),
+            file,
+            s,
+            t,
+            derivs,
+            options: options.into(),
+            op,
+        })));
+        Ok(())
+    }
+}

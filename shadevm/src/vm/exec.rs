@@ -1,0 +1,554 @@
+//! The interpreter: one shade of a group on one point, from a per-thread context that keeps
+//! its allocations between shades.
+
+use std::collections::HashSet;
+use std::sync::Arc;
+
+use super::access::{D, get, getd, putd};
+use super::build::ShaderGroup;
+use super::globals::{MessageKind, ServicesShim, ShaderGlobals};
+use super::inst::{Cmp, FTest, IOp, IUn, Inst};
+use super::layout::{F, Regs};
+use super::strings::{ShadeStrings, StrId};
+use crate::closure::{ClosureArena, ClosureRef};
+
+/// Per-thread shading state: registers, the closure arena and strings of the current shade.
+/// Create one per thread and reuse it; [`execute`](Self::execute) resets what it needs.
+pub struct ShadingContext {
+    pub(crate) regs: Regs,
+    pub(crate) arena: ClosureArena,
+    pub(crate) strings: ShadeStrings,
+    ran: Vec<bool>,
+    /// Ops that already reported a run-time problem in this context (reported once each).
+    pub(crate) reported: HashSet<u32>,
+    pub(crate) scratch: Scratch,
+    group_id: usize,
+}
+
+/// Reused buffers of the instructions that need temporary storage.
+#[derive(Default)]
+pub(crate) struct Scratch {
+    pub args: Vec<crate::closure::ClosureArg>,
+    pub keywords: Vec<(Arc<str>, crate::closure::ClosureArg)>,
+    pub floats: Vec<f32>,
+}
+
+impl Default for ShadingContext {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl ShadingContext {
+    pub fn new() -> Self {
+        ShadingContext {
+            regs: Regs::default(),
+            arena: ClosureArena::new(),
+            strings: ShadeStrings::default(),
+            ran: Vec::new(),
+            reported: HashSet::new(),
+            scratch: Scratch::default(),
+            group_id: 0,
+        }
+    }
+
+    /// Shades one point: resets the registers to the group's image, writes the globals, runs
+    /// the layers nothing is connected from, then the entry layer (upstream layers run when
+    /// their outputs are first read). Read the results with the accessors afterwards.
+    pub fn execute(&mut self, g: &ShaderGroup, sg: &ShaderGlobals, svc: &dyn super::Services) {
+        let id = g as *const ShaderGroup as usize;
+        if !Arc::ptr_eq(self.arena.registry(), &g.registry) {
+            self.arena = ClosureArena::with_registry(g.registry.clone());
+        }
+        if id != self.group_id {
+            self.reported.clear();
+            self.group_id = id;
+        }
+        self.regs.reset_from(&g.init);
+        self.strings.reset(&g.strings);
+        self.arena.clear();
+        self.ran.clear();
+        self.ran.resize(g.layers.len(), false);
+        self.write_globals(g, sg);
+        let shim = ServicesShim(svc);
+        for &l in &g.eager {
+            self.run_layer(g, l as usize, sg, &shim);
+        }
+        self.run_layer(g, g.layers.len() - 1, sg, &shim);
+    }
+
+    fn write_globals(&mut self, g: &ShaderGroup, sg: &ShaderGlobals) {
+        use super::access::{put3, put3d};
+        let f = &mut self.regs.f;
+        let gl = &g.globals;
+        put3d(f, gl.p, sg.p);
+        put3d(f, gl.i, sg.i);
+        put3(f, gl.n, sg.n);
+        put3(f, gl.ng, sg.ng);
+        putd(f, gl.u, 0, sg.u);
+        putd(f, gl.v, 0, sg.v);
+        put3(f, gl.dpdu, sg.dpdu);
+        put3(f, gl.dpdv, sg.dpdv);
+        put3d(f, gl.ps, sg.ps);
+        putd(f, gl.time, 0, D::constant(sg.time));
+        putd(f, gl.dtime, 0, D::constant(sg.dtime));
+        put3(f, gl.dpdtime, sg.dpdtime);
+    }
+
+    pub(crate) fn run_layer(
+        &mut self,
+        g: &ShaderGroup,
+        layer: usize,
+        sg: &ShaderGlobals,
+        svc: &ServicesShim<'_>,
+    ) {
+        if self.ran[layer] {
+            return;
+        }
+        self.ran[layer] = true;
+        let range = g.layers[layer].code.clone();
+        let mut pc = range.start;
+        while pc < range.end {
+            let inst = &g.code[pc as usize];
+            pc += 1;
+            match inst {
+                Inst::Jump(t) => pc = *t,
+                Inst::JumpIfZero { cond, target } => {
+                    if self.regs.i[*cond as usize] == 0 {
+                        pc = *target;
+                    }
+                }
+                Inst::Exit => return,
+                Inst::UseParam { conn } => {
+                    let c = &g.conns[*conn as usize];
+                    self.run_layer(g, c.src_layer as usize, sg, svc);
+                    self.simple(g, &c.copy, sg, svc);
+                }
+                other => self.simple(g, other, sg, svc),
+            }
+        }
+    }
+
+    /// Every instruction but control flow.
+    pub(crate) fn simple(
+        &mut self,
+        g: &ShaderGroup,
+        inst: &Inst,
+        sg: &ShaderGlobals,
+        svc: &ServicesShim<'_>,
+    ) {
+        let r = &mut self.regs;
+        match inst {
+            Inst::Jump(_) | Inst::JumpIfZero { .. } | Inst::Exit | Inst::UseParam { .. } => {
+                unreachable!("control flow is handled by run_layer")
+            }
+            Inst::Unary { f, dst, a } => {
+                let ff = &mut r.f;
+                if dst.dstride == 0 {
+                    for k in 0..dst.n {
+                        let v = super::math::unary(*f, get(ff, *a, k));
+                        ff[(dst.off + k) as usize] = v;
+                    }
+                } else {
+                    for k in 0..dst.n {
+                        let v = super::math::unary_d(*f, getd(ff, *a, k));
+                        putd(ff, *dst, k, v);
+                    }
+                }
+            }
+            Inst::Binary { f, dst, a, b } => {
+                let ff = &mut r.f;
+                if dst.dstride == 0 {
+                    for k in 0..dst.n {
+                        let v = super::math::binary(*f, get(ff, *a, k), get(ff, *b, k));
+                        ff[(dst.off + k) as usize] = v;
+                    }
+                } else {
+                    for k in 0..dst.n {
+                        let v = super::math::binary_d(*f, getd(ff, *a, k), getd(ff, *b, k));
+                        putd(ff, *dst, k, v);
+                    }
+                }
+            }
+            Inst::Ternary { f, dst, a, b, c } => {
+                let ff = &mut r.f;
+                if dst.dstride == 0 {
+                    for k in 0..dst.n {
+                        let v = super::math::ternary(
+                            *f,
+                            get(ff, *a, k),
+                            get(ff, *b, k),
+                            get(ff, *c, k),
+                        );
+                        ff[(dst.off + k) as usize] = v;
+                    }
+                } else {
+                    for k in 0..dst.n {
+                        let v = super::math::ternary_d(
+                            *f,
+                            getd(ff, *a, k),
+                            getd(ff, *b, k),
+                            getd(ff, *c, k),
+                        );
+                        putd(ff, *dst, k, v);
+                    }
+                }
+            }
+            Inst::FTest { f, dst, a } => {
+                let any = (0..a.n).any(|k| {
+                    let x = get(&r.f, *a, k);
+                    match f {
+                        FTest::Nan => x.is_nan(),
+                        FTest::Inf => x.is_infinite(),
+                        FTest::Finite => !x.is_finite(),
+                    }
+                });
+                let v = if *f == FTest::Finite { !any } else { any };
+                r.i[*dst as usize] = v as i32;
+            }
+            Inst::IUnary { f, dst, a } => {
+                let x = r.i[*a as usize];
+                r.i[*dst as usize] = match f {
+                    IUn::Neg => x.wrapping_neg(),
+                    IUn::Abs => x.wrapping_abs(),
+                    IUn::Compl => !x,
+                    IUn::Sign => x.signum(),
+                };
+            }
+            Inst::IBinary { f, dst, a, b } => {
+                let (x, y) = (r.i[*a as usize], r.i[*b as usize]);
+                r.i[*dst as usize] = int_op(*f, x, y);
+            }
+            Inst::IntToFloat { dst, src } => {
+                for k in 0..dst.n {
+                    let v = r.i[(*src + k) as usize] as f32;
+                    putd(&mut r.f, *dst, k, D::constant(v));
+                }
+            }
+            Inst::FloatToInt { dst, src, n } => {
+                for k in 0..*n {
+                    r.i[(*dst + k) as usize] = get(&r.f, *src, k) as i32;
+                }
+            }
+            Inst::CmpF { op, dst, a, b } => {
+                let n = a.n.max(b.n);
+                let f = &r.f;
+                let v = match op {
+                    Cmp::Eq => (0..n).all(|k| get(f, *a, k) == get(f, *b, k)),
+                    Cmp::Neq => (0..n).any(|k| get(f, *a, k) != get(f, *b, k)),
+                    _ => (0..n).all(|k| cmp(*op, get(f, *a, k), get(f, *b, k))),
+                };
+                r.i[*dst as usize] = v as i32;
+            }
+            Inst::CmpI { op, dst, a, b } => {
+                let v = cmp(*op, r.i[*a as usize], r.i[*b as usize]);
+                r.i[*dst as usize] = v as i32;
+            }
+            Inst::CmpS { op, dst, a, b } => {
+                let (x, y) = (r.s[*a as usize], r.s[*b as usize]);
+                let v = match op {
+                    Cmp::Eq => x == y,
+                    Cmp::Neq => x != y,
+                    _ => {
+                        let xs = self.strings.resolve(&g.strings, x);
+                        let ys = self.strings.resolve(&g.strings, y);
+                        cmp(*op, xs, ys)
+                    }
+                };
+                r.i[*dst as usize] = v as i32;
+            }
+            Inst::CopyF { dst, src } => copy_f(&mut r.f, *dst, *src),
+            Inst::Diag { dst, src } => {
+                let d = get(&r.f, *src, 0);
+                for k in 0..16 {
+                    super::access::put_plain(&mut r.f, *dst, k, if k % 5 == 0 { d } else { 0.0 });
+                }
+            }
+            Inst::CopyI { dst, src, n } => {
+                let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
+                r.i.copy_within(s..s + n, d);
+            }
+            Inst::CopyS { dst, src, n } => {
+                let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
+                r.s.copy_within(s..s + n, d);
+            }
+            Inst::CopyC { dst, src, n } => {
+                let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
+                r.c.copy_within(s..s + n, d);
+            }
+            Inst::NullC { dst, n } => {
+                let d = *dst as usize;
+                r.c[d..d + *n as usize].fill(ClosureRef::NULL);
+            }
+            Inst::GetF {
+                dst,
+                src,
+                comps,
+                len,
+                idx,
+                op,
+            } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                let r = &mut self.regs;
+                for c in 0..*comps {
+                    let v = getd(&r.f, src.comp(k * comps + c), 0);
+                    putd(&mut r.f, *dst, c, v);
+                }
+            }
+            Inst::SetF {
+                dst,
+                src,
+                comps,
+                len,
+                idx,
+                op,
+            } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                let r = &mut self.regs;
+                for c in 0..*comps {
+                    let v = getd(&r.f, *src, c);
+                    putd(&mut r.f, dst.comp(k * comps + c), 0, v);
+                }
+            }
+            Inst::GetI {
+                dst,
+                src,
+                comps,
+                len,
+                idx,
+                op,
+            } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                let s = (*src + k * comps) as usize;
+                self.regs
+                    .i
+                    .copy_within(s..s + *comps as usize, *dst as usize);
+            }
+            Inst::SetI {
+                dst,
+                src,
+                comps,
+                len,
+                idx,
+                op,
+            } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                let s = *src as usize;
+                self.regs
+                    .i
+                    .copy_within(s..s + *comps as usize, (*dst + k * comps) as usize);
+            }
+            Inst::GetS {
+                dst,
+                src,
+                len,
+                idx,
+                op,
+            } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                self.regs.s[*dst as usize] = self.regs.s[(*src + k) as usize];
+            }
+            Inst::SetS {
+                dst,
+                src,
+                len,
+                idx,
+                op,
+            } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                self.regs.s[(*dst + k) as usize] = self.regs.s[*src as usize];
+            }
+            Inst::GetC {
+                dst,
+                src,
+                len,
+                idx,
+                op,
+            } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                self.regs.c[*dst as usize] = self.regs.c[(*src + k) as usize];
+            }
+            Inst::SetC {
+                dst,
+                src,
+                len,
+                idx,
+                op,
+            } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                self.regs.c[(*dst + k) as usize] = self.regs.c[*src as usize];
+            }
+            _ => self.geometry(g, inst, sg, svc),
+        }
+    }
+
+    /// An index read from int register `idx`, clamped into `0..len` with a report (once per
+    /// op) when it is out of range, as OSL does.
+    fn index(
+        &mut self,
+        g: &ShaderGroup,
+        svc: &ServicesShim<'_>,
+        idx: u32,
+        len: u32,
+        op: u32,
+    ) -> u32 {
+        let i = self.regs.i[idx as usize];
+        if i >= 0 && (i as u32) < len {
+            return i as u32;
+        }
+        if self.reported.insert(op) {
+            let o = &g.origins[op as usize];
+            let layer = &g.layers[o.layer as usize];
+            let ins = &layer.shader.code[o.pc as usize];
+            svc.message(
+                MessageKind::Error,
+                &format!(
+                    "Index [{i}] out of range [0..{}]: {} (layer \"{}\", shader {})\n",
+                    len.saturating_sub(1),
+                    ins.source,
+                    layer.name,
+                    layer.shader.name
+                ),
+            );
+        }
+        if i < 0 { 0 } else { len.saturating_sub(1) }
+    }
+
+    // ---- results ----
+
+    /// `Ci` after [`execute`](Self::execute).
+    pub fn ci(&self, g: &ShaderGroup) -> ClosureRef {
+        self.regs.c[g.globals.ci as usize]
+    }
+
+    /// The closure the entry layer produced: `Ci`, or — for shaders that do not write `Ci`,
+    /// such as MaterialX's — its first closure output parameter.
+    pub fn result_closure(&self, g: &ShaderGroup) -> ClosureRef {
+        let ci = self.ci(g);
+        if !ci.is_null() {
+            return ci;
+        }
+        let entry = g.layers.last().expect("a group has layers");
+        entry
+            .shader
+            .params()
+            .find(|(_, s)| s.is_output() && s.ty.closure && !s.ty.is_array())
+            .map(|(id, _)| self.regs.c[entry.slots[id.index()].off as usize])
+            .unwrap_or(ClosureRef::NULL)
+    }
+
+    pub fn arena(&self) -> &ClosureArena {
+        &self.arena
+    }
+
+    /// The value of a symbol of a layer after the shade (any parameter, or any symbol by
+    /// name), `None` when there is no such symbol.
+    pub fn value(&self, g: &ShaderGroup, layer: usize, name: &str) -> Option<super::Value> {
+        use super::layout::Class;
+        let l = g.layers.get(layer)?;
+        let id = l.shader.find(name)?;
+        let s = l.slots[id.index()];
+        let (o, n) = (s.off as usize, s.total() as usize);
+        Some(match s.class {
+            Class::Float => super::Value::Float(self.regs.f[o..o + n].to_vec()),
+            Class::Int => super::Value::Int(self.regs.i[o..o + n].to_vec()),
+            Class::Str => super::Value::Str(
+                self.regs.s[o..o + n]
+                    .iter()
+                    .map(|id| self.strings.resolve(&g.strings, *id).to_string())
+                    .collect(),
+            ),
+            Class::Closure => super::Value::Closure(
+                self.regs.c[o..o + s.len as usize]
+                    .iter()
+                    .map(|c| self.arena.describe(*c, &g.registry))
+                    .collect(),
+            ),
+            Class::None => return None,
+        })
+    }
+
+    /// The partials (d/dx, d/dy) of a float symbol, when it carries them.
+    pub fn derivs(
+        &self,
+        g: &ShaderGroup,
+        layer: usize,
+        name: &str,
+    ) -> Option<(Vec<f32>, Vec<f32>)> {
+        let l = g.layers.get(layer)?;
+        let s = l.slots[l.shader.find(name)?.index()];
+        if !s.derivs {
+            return None;
+        }
+        let (o, n) = (s.off as usize, s.total() as usize);
+        Some((
+            self.regs.f[o + n..o + 2 * n].to_vec(),
+            self.regs.f[o + 2 * n..o + 3 * n].to_vec(),
+        ))
+    }
+
+    pub(crate) fn string<'a>(&'a self, g: &'a ShaderGroup, id: StrId) -> &'a str {
+        self.strings.resolve(&g.strings, id)
+    }
+
+    pub(crate) fn intern(&mut self, g: &ShaderGroup, s: &str) -> StrId {
+        self.strings.intern(&g.strings, s)
+    }
+}
+
+fn cmp<T: PartialOrd>(op: Cmp, a: T, b: T) -> bool {
+    match op {
+        Cmp::Eq => a == b,
+        Cmp::Neq => a != b,
+        Cmp::Lt => a < b,
+        Cmp::Le => a <= b,
+        Cmp::Gt => a > b,
+        Cmp::Ge => a >= b,
+    }
+}
+
+fn int_op(f: IOp, x: i32, y: i32) -> i32 {
+    match f {
+        IOp::Add => x.wrapping_add(y),
+        IOp::Sub => x.wrapping_sub(y),
+        IOp::Mul => x.wrapping_mul(y),
+        // OSL's safe division: by zero gives 0.
+        IOp::Div => {
+            if y == 0 {
+                0
+            } else {
+                x.wrapping_div(y)
+            }
+        }
+        IOp::Mod => {
+            if y == 0 {
+                0
+            } else {
+                x.wrapping_rem(y)
+            }
+        }
+        IOp::BitAnd => x & y,
+        IOp::BitOr => x | y,
+        IOp::Xor => x ^ y,
+        IOp::Shl => x.wrapping_shl(y as u32),
+        IOp::Shr => x.wrapping_shr(y as u32),
+        IOp::Min => x.min(y),
+        IOp::Max => x.max(y),
+        IOp::And => (x != 0 && y != 0) as i32,
+        IOp::Or => (x != 0 || y != 0) as i32,
+    }
+}
+
+/// `dst = src` (broadcast from one value); partials copied, or cleared when `src` has none.
+pub(crate) fn copy_f(f: &mut [f32], dst: F, src: F) {
+    if dst.dstride == 0 {
+        for k in 0..dst.n {
+            f[(dst.off + k) as usize] = get(f, src, k);
+        }
+    } else {
+        for k in 0..dst.n {
+            let v = getd(f, src, k);
+            putd(f, dst, k, v);
+        }
+    }
+}

@@ -1,0 +1,535 @@
+//! The executable instruction set: OSL ops specialised by operand types at load time, with
+//! structured control flow lowered to jumps. Operands are register offsets (see `layout`).
+
+use std::sync::Arc;
+
+use super::layout::F;
+use crate::closure::ClosureId;
+use crate::noise::NoiseKind;
+
+/// Elementwise float functions of one argument.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Un {
+    Neg,
+    Abs,
+    Sin,
+    Cos,
+    Tan,
+    Asin,
+    Acos,
+    Atan,
+    Sinh,
+    Cosh,
+    Tanh,
+    Exp,
+    Exp2,
+    Expm1,
+    Log,
+    Log2,
+    Log10,
+    Logb,
+    Sqrt,
+    InverseSqrt,
+    Cbrt,
+    Floor,
+    Ceil,
+    Round,
+    Trunc,
+    Sign,
+    Erf,
+    Erfc,
+    Degrees,
+    Radians,
+}
+
+/// Elementwise float functions of two arguments (a one-value operand broadcasts).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Bin {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Fmod,
+    Mod,
+    Pow,
+    Atan2,
+    Min,
+    Max,
+    Step,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Tern {
+    Mix,
+    Smoothstep,
+    Clamp,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum IOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Mod,
+    BitAnd,
+    BitOr,
+    Xor,
+    Shl,
+    Shr,
+    Min,
+    Max,
+    And,
+    Or,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum IUn {
+    Neg,
+    Abs,
+    Compl,
+    Sign,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Cmp {
+    Eq,
+    Neq,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+}
+
+/// Float predicates giving an int.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum FTest {
+    Nan,
+    Inf,
+    Finite,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum TripleKind {
+    Point,
+    Vector,
+    Normal,
+}
+
+/// Where a transform's matrix comes from.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum MatSrc {
+    /// A matrix register (16 floats).
+    Reg(u32),
+    /// `from` → `to`, two string registers.
+    Spaces { from: u32, to: u32 },
+}
+
+/// One value of any class, for printf-family arguments and closure arguments.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Val {
+    F { f: F, base: crate::oso::BaseType },
+    I { off: u32, n: u32 },
+    S { off: u32, n: u32 },
+    C { off: u32, n: u32 },
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Message {
+    Printf,
+    Warning,
+    Error,
+    /// `format`: the result string register.
+    Format(u32),
+}
+
+#[derive(Clone, Debug)]
+pub struct Printf {
+    pub kind: Message,
+    pub fmt: u32,
+    pub args: Box<[Val]>,
+}
+
+#[derive(Clone, Debug)]
+pub struct ClosureOp {
+    pub dst: u32,
+    pub weight: Option<F>,
+    pub id: ClosureId,
+    pub args: Box<[Val]>,
+    pub keywords: Box<[(Arc<str>, Val)]>,
+}
+
+#[derive(Clone, Debug)]
+pub struct NoiseOp {
+    /// Resolved at load when the name is a constant; else read from `name` per call.
+    pub kind: Option<NoiseKind>,
+    pub name: Option<u32>,
+    pub periodic: bool,
+    pub dst: F,
+    pub p: F,
+    pub t: Option<F>,
+    pub pp: Option<F>,
+    pub pt: Option<F>,
+}
+
+/// A texture option whose value comes from a register.
+#[derive(Clone, Debug)]
+pub struct TexOption {
+    pub name: Arc<str>,
+    pub value: Val,
+}
+
+#[derive(Clone, Debug)]
+pub struct TextureOp {
+    pub dst: F,
+    pub file: u32,
+    pub s: F,
+    pub t: F,
+    /// dsdx, dtdx, dsdy, dtdy when given explicitly.
+    pub derivs: Option<[F; 4]>,
+    pub options: Box<[TexOption]>,
+    /// Index into the group's op descriptions (for warnings).
+    pub op: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct GetAttr {
+    pub result: u32,
+    pub object: Option<u32>,
+    pub name: u32,
+    pub index: Option<u32>,
+    pub dst: Val,
+}
+
+#[derive(Clone, Debug)]
+pub enum Inst {
+    Jump(u32),
+    JumpIfZero {
+        cond: u32,
+        target: u32,
+    },
+    /// `exit`: leaves the current layer.
+    Exit,
+    /// Runs the upstream layer of connection `conn` if it has not run, then copies the
+    /// connected value.
+    UseParam {
+        conn: u32,
+    },
+
+    Unary {
+        f: Un,
+        dst: F,
+        a: F,
+    },
+    Binary {
+        f: Bin,
+        dst: F,
+        a: F,
+        b: F,
+    },
+    Ternary {
+        f: Tern,
+        dst: F,
+        a: F,
+        b: F,
+        c: F,
+    },
+    FTest {
+        f: FTest,
+        dst: u32,
+        a: F,
+    },
+    IUnary {
+        f: IUn,
+        dst: u32,
+        a: u32,
+    },
+    IBinary {
+        f: IOp,
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
+    IntToFloat {
+        dst: F,
+        src: u32,
+    },
+    FloatToInt {
+        dst: u32,
+        src: F,
+        n: u32,
+    },
+    CmpF {
+        op: Cmp,
+        dst: u32,
+        a: F,
+        b: F,
+    },
+    CmpI {
+        op: Cmp,
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
+    CmpS {
+        op: Cmp,
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
+    /// `dst = src`, src broadcast when it has one value.
+    CopyF {
+        dst: F,
+        src: F,
+    },
+    /// A float times the identity.
+    Diag {
+        dst: F,
+        src: F,
+    },
+    CopyI {
+        dst: u32,
+        src: u32,
+        n: u32,
+    },
+    CopyS {
+        dst: u32,
+        src: u32,
+        n: u32,
+    },
+    CopyC {
+        dst: u32,
+        src: u32,
+        n: u32,
+    },
+    NullC {
+        dst: u32,
+        n: u32,
+    },
+
+    /// `dst = src[idx]` over elements of `comps` values (`compref`, `aref`, `mxcompref`).
+    GetF {
+        dst: F,
+        src: F,
+        comps: u32,
+        len: u32,
+        idx: u32,
+        op: u32,
+    },
+    SetF {
+        dst: F,
+        src: F,
+        comps: u32,
+        len: u32,
+        idx: u32,
+        op: u32,
+    },
+    GetI {
+        dst: u32,
+        src: u32,
+        comps: u32,
+        len: u32,
+        idx: u32,
+        op: u32,
+    },
+    SetI {
+        dst: u32,
+        src: u32,
+        comps: u32,
+        len: u32,
+        idx: u32,
+        op: u32,
+    },
+    GetS {
+        dst: u32,
+        src: u32,
+        len: u32,
+        idx: u32,
+        op: u32,
+    },
+    SetS {
+        dst: u32,
+        src: u32,
+        len: u32,
+        idx: u32,
+        op: u32,
+    },
+    GetC {
+        dst: u32,
+        src: u32,
+        len: u32,
+        idx: u32,
+        op: u32,
+    },
+    SetC {
+        dst: u32,
+        src: u32,
+        len: u32,
+        idx: u32,
+        op: u32,
+    },
+
+    Dot {
+        dst: F,
+        a: F,
+        b: F,
+    },
+    Cross {
+        dst: F,
+        a: F,
+        b: F,
+    },
+    Length {
+        dst: F,
+        a: F,
+    },
+    Distance {
+        dst: F,
+        a: F,
+        b: F,
+    },
+    Normalize {
+        dst: F,
+        a: F,
+    },
+    Luminance {
+        dst: F,
+        a: F,
+    },
+    Blackbody {
+        dst: F,
+        a: F,
+    },
+    MatMul {
+        dst: F,
+        a: F,
+        b: F,
+    },
+    /// `a · inverse(b)`; `a` may be a float (one value).
+    MatDiv {
+        dst: F,
+        a: F,
+        b: F,
+    },
+    Determinant {
+        dst: F,
+        a: F,
+    },
+    Transpose {
+        dst: F,
+        a: F,
+    },
+    /// A matrix from `from` space to `to` space (`to` absent: to common), with an optional
+    /// matrix of values in `from` space applied first.
+    MatrixSpaces {
+        dst: F,
+        from: u32,
+        to: Option<u32>,
+        values: Option<F>,
+    },
+    /// `getmatrix`: as above, with a success flag.
+    GetMatrix {
+        result: u32,
+        dst: F,
+        from: u32,
+        to: u32,
+    },
+    Transform {
+        kind: TripleKind,
+        dst: F,
+        m: MatSrc,
+        src: F,
+    },
+    /// A color converted between color spaces (`transformc`, colour constructors).
+    TransformC {
+        dst: F,
+        from: u32,
+        to: u32,
+        src: F,
+        op: u32,
+    },
+
+    Noise(Box<NoiseOp>),
+    Deriv {
+        y: bool,
+        dst: F,
+        src: F,
+    },
+    FilterWidth {
+        dst: F,
+        src: F,
+    },
+    Area {
+        dst: F,
+        p: F,
+    },
+    CalculateNormal {
+        dst: F,
+        p: F,
+    },
+
+    Closure(Box<ClosureOp>),
+    /// closure × (float or color).
+    ClMul {
+        dst: u32,
+        c: u32,
+        w: F,
+    },
+    ClAdd {
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
+
+    Printf(Box<Printf>),
+    Concat {
+        dst: u32,
+        parts: Box<[u32]>,
+    },
+    Strlen {
+        dst: u32,
+        s: u32,
+    },
+    StartsWith {
+        dst: u32,
+        s: u32,
+        sub: u32,
+        ends: bool,
+    },
+    Substr {
+        dst: u32,
+        s: u32,
+        start: u32,
+        len: u32,
+    },
+    Stoi {
+        dst: u32,
+        s: u32,
+    },
+    Stof {
+        dst: F,
+        s: u32,
+    },
+    Getchar {
+        dst: u32,
+        s: u32,
+        idx: u32,
+    },
+
+    SurfaceArea {
+        dst: F,
+    },
+    RayType {
+        dst: u32,
+        name: u32,
+    },
+    Backfacing {
+        dst: u32,
+    },
+    IsConnected {
+        dst: u32,
+        value: i32,
+    },
+    GetAttribute(Box<GetAttr>),
+    Texture(Box<TextureOp>),
+}
