@@ -20,6 +20,7 @@ mod dump;
 pub mod geometry;
 mod instances;
 mod lifecycle;
+pub mod networks;
 pub mod node;
 pub mod paths;
 pub mod resolve;
@@ -44,6 +45,8 @@ struct Caches {
     candidates: HashMap<Entity, Arc<Vec<resolve::Candidate>>>,
     instances: HashMap<Entity, Arc<Vec<instances::Element>>>,
     geometry: HashMap<Entity, GeometryState>,
+    /// Per network root: bumped whenever a shader node or connection of its network changed.
+    network_revision: HashMap<Entity, u64>,
 }
 
 /// The last decode of a reachable geometry, with revisions that tell a renderer what to

@@ -76,6 +76,8 @@ pub struct RenderSnapshot {
     /// Screens with output layers but no camera under `.root`: a broken chain to report.
     pub unviewed_screens: Vec<NsiStr>,
     pub global: Arc<Attributes>,
+    /// Every shader network an instance's shader slot uses, sorted by key.
+    pub networks: Vec<crate::networks::NetworkRecord>,
 }
 
 /// FNV-1a over the handles, separated by a byte no handle ends with.
@@ -202,7 +204,9 @@ impl Engine {
                 .cmp(&b.camera_path)
                 .then_with(|| a.screen.handle.cmp(&b.screen.handle))
         });
+        let networks = self.networks(&instances);
         let snapshot = Arc::new(RenderSnapshot {
+            networks,
             generation: self.generation,
             geometries,
             instances,

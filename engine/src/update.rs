@@ -104,7 +104,13 @@ impl Engine {
                 }
             }
         }
-        report.shaders_recompile = self.network_roots(&dirty.shaders);
+        let roots = self.network_roots(&dirty.shaders);
+        for &r in &roots {
+            self.next_revision += 1;
+            self.caches.network_revision.insert(r, self.next_revision);
+        }
+        report.shaders_recompile = roots.iter().map(|&r| self.handle_of(r)).collect();
+        report.shaders_recompile.sort();
         report.blas_build.sort();
         report.blas_build.dedup();
         report.blas_refit.sort();
@@ -424,7 +430,7 @@ impl Engine {
 
     /// The shaders at the end of every network that contains a changed shader: those
     /// connected to something other than a shader (an attributes slot, `.global`, …).
-    fn network_roots(&self, changed: &BTreeSet<Entity>) -> Vec<nodal_nsi::NsiStr> {
+    fn network_roots(&self, changed: &BTreeSet<Entity>) -> Vec<Entity> {
         let is_shader = |e: Entity| self.type_of(e) == Some(&NodeType::Shader);
         let mut roots = BTreeSet::new();
         let mut seen = HashSet::new();
@@ -437,7 +443,7 @@ impl Engine {
                 if is_shader(l.to) {
                     stack.push(l.to);
                 } else {
-                    roots.insert(self.handle_of(s));
+                    roots.insert(s);
                 }
             }
         }
