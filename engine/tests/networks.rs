@@ -60,7 +60,7 @@ fn networks_list_upstream_shaders_first_with_their_links() {
     let mat = snap
         .networks
         .iter()
-        .find(|n| n.root.to_string() == "mat")
+        .find(|n| n.root == "mat")
         .unwrap();
     let names: Vec<String> = mat.nodes.iter().map(|n| n.handle.to_string()).collect();
     assert_eq!(names, ["noise", "check", "mat"]);
@@ -100,7 +100,7 @@ fn networks_list_upstream_shaders_first_with_their_links() {
     let inst = snap
         .instances
         .iter()
-        .find(|i| i.path.last().unwrap().to_string() == "m")
+        .find(|i| *i.path.last().unwrap() == "m")
         .unwrap();
     assert_eq!(
         slot_shader(&inst.attributes, "surfaceshader"),
@@ -117,7 +117,7 @@ fn an_edit_moves_only_the_revision_of_its_network() {
     let rev = |s: &nodal_engine::RenderSnapshot, root: &str| {
         s.networks
             .iter()
-            .find(|n| n.root.to_string() == root)
+            .find(|n| n.root == root)
             .unwrap()
             .revision
     };
@@ -155,7 +155,7 @@ fn an_edit_moves_only_the_revision_of_its_network() {
     assert_eq!(
         last.networks
             .iter()
-            .find(|n| n.root.to_string() == "lam")
+            .find(|n| n.root == "lam")
             .unwrap()
             .nodes
             .len(),
