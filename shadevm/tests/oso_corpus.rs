@@ -52,6 +52,22 @@ fn every_compiled_shader_has_its_source_next_to_it() {
     }
 }
 
+/// Supported for older or optimised `.oso` files, but oslc 1.14 never emits them (osl-vm.md
+/// §2.3): `and`/`or` become short-circuit `if` blocks, `clamp`/`degrees`/`radians` are inlined
+/// from stdosl.h, `psnoise` is never chosen, and `nop`/`useparam`/`functioncall_nr` are made
+/// only by OSL's runtime optimizer. No compiled shader can use them.
+const NEVER_EMITTED: &[Opcode] = &[
+    Opcode::And,
+    Opcode::Or,
+    Opcode::Clamp,
+    Opcode::Degrees,
+    Opcode::Radians,
+    Opcode::Psnoise,
+    Opcode::Nop,
+    Opcode::Useparam,
+    Opcode::FunctioncallNr,
+];
+
 #[test]
 fn the_corpus_covers_every_supported_opcode() {
     let mut used = BTreeSet::new();
@@ -59,10 +75,14 @@ fn the_corpus_covers_every_supported_opcode() {
         let f = oso::load(&path).unwrap_or_else(|e| panic!("{e}"));
         used.extend(f.code.iter().map(|i| i.opcode));
     }
+    for o in NEVER_EMITTED {
+        assert!(SUPPORTED.contains(o), "{o:?} should be supported");
+        assert!(!used.contains(o), "{o:?} is emitted after all: drop it from NEVER_EMITTED");
+    }
     let missing: Vec<Opcode> = SUPPORTED
         .iter()
         .copied()
-        .filter(|o| !used.contains(o))
+        .filter(|o| !used.contains(o) && !NEVER_EMITTED.contains(o))
         .collect();
     assert!(missing.is_empty(), "no test shader uses {missing:?}");
 }
