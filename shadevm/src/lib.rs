@@ -4,6 +4,7 @@
 
 pub mod closure;
 pub mod format;
+pub mod library;
 pub mod noise;
 pub mod oso;
 pub mod texture;

@@ -16,11 +16,6 @@ use std::path::{Path, PathBuf};
 
 use nodal_shadevm::oso::{self, BaseType, Opcode, OsoFile, ShaderType, SymKind, Values};
 
-/// Shaders that need opcodes the VM does not run yet, and exactly which ones.
-const EXCEPTIONS: &[(&str, &[Opcode])] = &[
-    // eta = 1/ior when leaving the glass needs backfacing(); see glass.osl and README.md.
-    ("glass", &[Opcode::Backfacing]),
-];
 
 /// The closures the library may use (the renderer's registry for it).
 const CLOSURES: &[&str] = &[
@@ -157,23 +152,10 @@ fn every_shader_is_named_after_its_file_and_compiled_by_oslc_1_14() {
 }
 
 #[test]
-fn every_shader_runs_on_the_vm_subset_or_is_a_documented_exception() {
-    let lib = library();
-    for (file, f) in &lib {
-        match EXCEPTIONS.iter().find(|(n, _)| n == file) {
-            None => f.check_supported().unwrap_or_else(|e| panic!("{e}")),
-            Some((_, ops)) => {
-                let missing: Vec<Opcode> =
-                    f.unsupported_opcodes().iter().map(|u| u.opcode).collect();
-                assert_eq!(&missing, ops, "{file}.oso");
-            }
-        }
-    }
-    for (name, _) in EXCEPTIONS {
-        assert!(
-            lib.contains_key(*name),
-            "exception for a missing shader {name}"
-        );
+fn every_shader_runs_on_the_vm() {
+    for (file, f) in &library() {
+        f.check_supported()
+            .unwrap_or_else(|e| panic!("{file}.oso: {e}"));
     }
 }
 
@@ -406,4 +388,30 @@ fn pattern_coordinates_default_to_st() {
             "{name}.uvw does not read st"
         );
     }
+}
+
+#[test]
+fn every_library_shader_is_compiled_into_the_crate_and_parses() {
+    let dir = format!("{}/shaders", env!("CARGO_MANIFEST_DIR"));
+    let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| {
+            let p = e.unwrap().path();
+            (p.extension()? == "oso").then(|| p.file_stem().unwrap().to_string_lossy().into_owned())
+        })
+        .collect();
+    on_disk.sort();
+    let embedded: Vec<String> = nodal_shadevm::library::SHADERS
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
+    assert_eq!(embedded, on_disk);
+    for name in &on_disk {
+        let f =
+            nodal_shadevm::library::get(name).unwrap_or_else(|| panic!("{name} does not parse"));
+        assert_eq!(&f.name, name);
+        assert!(nodal_shadevm::library::get(&format!("{name}.oso")).is_some());
+    }
+    assert!(nodal_shadevm::library::get(nodal_shadevm::library::DEFAULT_SURFACE).is_some());
+    assert!(nodal_shadevm::library::get("nosuchshader").is_none());
 }
