@@ -1,0 +1,182 @@
+//! VM conformance, part 1: arithmetic and promotion, components and arrays, control flow,
+//! math builtins. Each test runs a tests/osl/vm_*.oso shader and checks its printf text and
+//! its output parameters against values worked out here (by hand, or with the formula in
+//! Rust), never against the VM's own output.
+
+mod vm_harness;
+
+use vm_harness::*;
+
+#[test]
+fn arithmetic_follows_osl_promotion_and_safe_division() {
+    let g = single("vm_arith", vec![]);
+    let (ctx, svc) = shade(&g, &grid(0, 0, 2, 2));
+    // ia = 7, ib = -3: C truncating division and remainder; by zero gives 0.
+    // (7 & 3) | (-3 ^ 1) = 3 | -4 = -1; (7 << 2) + (-3 >> 1) = 28 - 2 (arithmetic shift);
+    // ~7 = -8; 7·-3 − 7 = -28; (7 > 2.5) + 2(-3 < 0) + 4(7 == 7.0) = 7.
+    let iout = [-2, 1, -1, 0, 0, -1, 26, -8, -28, 7];
+    assert_eq!(ints(&ctx, &g, 0, "iout"), iout);
+    // 7/2 is int division (3); 7/2.0 = 3.5; 2.5/0 = 0; mod(±2.5, 1) = a − b·floor(a/b) = 0.5;
+    // fmod by 0 = 0; 7 + 2.5·-3 = -0.5; 1/2.5 = 0.4.
+    let fout = [3.0, 3.5, 0.0, 0.5, 0.5, 0.0, -0.5, 0.4];
+    close(&floats(&ctx, &g, 0, "fout"), &fout, 1e-6);
+    // 7·(1,2,3)/2 + 2.5 − (1,2,3)/0 = (6, 9.5, 13); (1,2,3)·(7,2.5,-3) + 1 = (8, 6, -8).
+    close(&floats(&ctx, &g, 0, "cout"), &[6.0, 9.5, 13.0], 1e-6);
+    close(&floats(&ctx, &g, 0, "vout"), &[8.0, 6.0, -8.0], 1e-6);
+    assert_eq!(
+        svc.out(),
+        "int -2 1 -1 0 0 -1 26 -8 -28 7\n\
+         float 3 3.5 0 0.5 0.5 0 -0.5 0.4\n\
+         color 6 9.5 13 vector 8 6 -8 hex fffffffd\n"
+    );
+    assert_eq!(svc.errors(), "");
+}
+
+#[test]
+fn components_arrays_and_matrix_elements() {
+    let g = single("vm_access", vec![]);
+    let (ctx, svc) = shade(&g, &grid(0, 0, 2, 2));
+    // c = (0.1, 5, 0.3); a2 = arr with [1] = 10; m[1][2] of 1..16 row-major is 7;
+    // carr[1][2] = 6; indices 5 and -5 clamp to the last and first element.
+    close(
+        &floats(&ctx, &g, 0, "fout"),
+        &[0.3, 4.0, 7.0, 6.0, 0.3, 1.0],
+        1e-6,
+    );
+    close(&floats(&ctx, &g, 0, "acopy"), &[1.0, 10.0, 3.0, 4.0], 0.0);
+    close(&floats(&ctx, &g, 0, "cout"), &[0.1, 5.0, 0.3], 1e-6);
+    // m[2][0] is flat element 2·4 + 0.
+    let mut m: Vec<f32> = (1..=16).map(|i| i as f32).collect();
+    m[8] = 100.0;
+    close(&floats(&ctx, &g, 0, "mout"), &m, 0.0);
+    assert_eq!(ints(&ctx, &g, 0, "len"), [4]);
+    assert_eq!(
+        svc.out(),
+        "c 0.1 5 0.3 a 1 10 3 4 m 1 2 3 4 5 6 7 8 100 10 11 12 13 14 15 16 len 4\n"
+    );
+    // OSL reports every out-of-range index with the valid range and clamps.
+    let errors = svc.errors();
+    for want in [
+        "Index [5] out of range [0..3]",
+        "Index [5] out of range [0..2]",
+        "Index [-5] out of range [0..3]",
+    ] {
+        assert!(errors.contains(want), "{want:?} not in {errors:?}");
+    }
+    assert_eq!(errors.matches("ERROR: ").count(), 3, "{errors}");
+}
+
+#[test]
+fn loops_returns_short_circuits_and_exit() {
+    let g = single("vm_flow", vec![]);
+    let (ctx, svc) = shade(&g, &grid(0, 0, 2, 2));
+    // pairs (i, j ≤ i, i ≠ 2, n = 4): 0 + (10 + 11) + (30 + 31 + 32 + 33) = 147.
+    // The smallest w with w² ≥ 50 is 8; d: 100 → 93 → 86 (the body runs before the test).
+    // Only the third noisy() is evaluated: 0 + 2 + 4 = 6. classify: -1 + 10·0 + 100·1 = 99.
+    assert_eq!(ints(&ctx, &g, 0, "iout"), [147, 8, 86, 6, 40, 1]);
+    close(&floats(&ctx, &g, 0, "fout"), &[99.0], 0.0);
+    assert_eq!(
+        svc.out(),
+        "noisy(3)\nflow 147 8 86 6 40 99\nafter exit\n"
+    );
+
+    let g = single("vm_flow", vec![("stop", iv(&[1])), ("n", iv(&[1]))]);
+    let (ctx, svc) = shade(&g, &grid(0, 0, 2, 2));
+    // n = 1: pairs 0; (1 > 1 || noisy(2)) calls noisy(2), which returns 2 (true);
+    // n > 1 && … is false without calling noisy(3): 0 + 2 + 0. exit() skips the rest.
+    assert_eq!(ints(&ctx, &g, 0, "iout"), [0, 8, 86, 2, 30, 0]);
+    assert_eq!(svc.out(), "noisy(2)\nflow 0 8 86 2 30 99\n");
+}
+
+/// erf by its Maclaurin series in f64 (|x| ≤ 2 converges well).
+fn erf(x: f64) -> f64 {
+    let (mut term, mut sum) = (x, x);
+    for n in 1..60 {
+        term *= -x * x / n as f64;
+        sum += term / (2 * n + 1) as f64;
+    }
+    sum * 2.0 / std::f64::consts::PI.sqrt()
+}
+
+#[test]
+fn math_builtins_and_their_safe_edge_cases() {
+    let g = single("vm_math", vec![]);
+    let (ctx, svc) = shade(&g, &grid(0, 0, 2, 2));
+    let (a, b) = (0.3f32, -1.7f32);
+    let fmin_log = f32::MIN_POSITIVE.ln(); // OSL's safe log clamps to the smallest normal
+    let want: Vec<f32> = vec![
+        a.sin(),
+        a.cos(),
+        a.tan(),
+        a.asin(),
+        a.acos(),
+        b.atan(),
+        a.atan2(b),
+        a.sinh(),
+        a.cosh(),
+        b.tanh(),
+        b.sin(),
+        b.cos(),
+        a.exp(),
+        b.exp2(),
+        a.exp_m1(),
+        a.ln(),
+        a.log2(),
+        a.log10(),
+        4.0, // logb(-17): 17 = 1.0625·2⁴
+        a.powf(b),
+        a.sqrt(),
+        1.0 / a.sqrt(),
+        b.cbrt(),
+        -2.0,
+        -1.0,
+        -2.0,
+        -1.0,
+        -1.0,
+        b,
+        a,
+        -1.0,
+        a * 0.75 + b * 0.25,
+        0.0,
+        a * a * (3.0 - 2.0 * a),
+        erf(a as f64) as f32,
+        1.0 - erf(b as f64) as f32,
+        1.7,
+        1.7,
+        -0.2, // C fmod keeps the dividend's sign: -1.7 − (−5)·0.3
+        b,    // select(a, b, true)
+        // safe forms
+        0.0,
+        fmin_log,
+        fmin_log,
+        0.0,
+        b * b * b,
+        std::f32::consts::FRAC_PI_2,
+        std::f32::consts::PI,
+        0.0,
+        -3.0, // round half away from zero
+        0.0,
+        0.0,
+        1.0,
+        -126.0,
+        f32::MIN_POSITIVE.log10(),
+        0.0, // pow(0, y) = 0
+        1.0, // pow(x, 0) = 1
+        a.to_degrees(),
+        b.to_radians(),
+    ];
+    let got = floats(&ctx, &g, 0, "fout");
+    close(&got[..want.len()], &want, 2e-5);
+    assert!(!got[58].is_nan() && got[58] > 1e37, "exp(1e30) = {}", got[58]);
+    assert_eq!(ints(&ctx, &g, 0, "iout"), [1, 0, 1, 1, 0, 1, 0, 0, 428]);
+    // mix per component (2, 2, 6) + safe sqrt (2, 3, 0) + clamp (0, 0.5, 1).
+    close(&floats(&ctx, &g, 0, "cout"), &[4.0, 5.5, 7.0], 1e-6);
+    let line1 = format!(
+        "math {:.5} {:.5} {:.5} {:.5} {:.5}\n",
+        want[0], want[6], want[19], want[22], want[31]
+    );
+    assert_eq!(
+        svc.out(),
+        format!("{line1}safe 0 -87.3365 0 -4.913 1.5708 3.14159 0\ntests 1 0 1 1 0 1 0 0 428\n")
+    );
+}
