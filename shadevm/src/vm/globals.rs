@@ -107,6 +107,7 @@ pub enum AttrDest<'a> {
         dx: Option<&'a mut [f32]>,
         dy: Option<&'a mut [f32]>,
     },
+    /// Starts empty: push the value(s), one per element of the destination.
     Str(&'a mut Vec<Arc<str>>),
 }
 

@@ -126,8 +126,8 @@ impl Services for TestServices {
                 d[0] = 42;
                 true
             }
-            AttrDest::Str(d) if object.is_none() && name == "test:string" && d.len() == 1 => {
-                d[0] = Arc::from("abc");
+            AttrDest::Str(d) if object.is_none() && name == "test:string" => {
+                d.push(Arc::from("abc"));
                 true
             }
             _ => false,
