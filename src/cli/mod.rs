@@ -13,6 +13,7 @@ pub mod inspect;
 pub mod io;
 pub mod render;
 pub mod scene;
+pub mod shade;
 
 /// Exit statuses of every subcommand.
 pub mod exit {
@@ -43,6 +44,7 @@ pub enum Command {
     Check(check::Args),
     Inspect(inspect::Args),
     Render(render::Args),
+    Shade(shade::Args),
 }
 
 /// Runs a parsed command line and returns the process's exit status.
@@ -52,5 +54,6 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Check(a) => check::run(&a),
         Command::Inspect(a) => inspect::run(&a),
         Command::Render(a) => render::run(&a),
+        Command::Shade(a) => shade::run(&a),
     })
 }
