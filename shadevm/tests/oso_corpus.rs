@@ -77,7 +77,10 @@ fn the_corpus_covers_every_supported_opcode() {
     }
     for o in NEVER_EMITTED {
         assert!(SUPPORTED.contains(o), "{o:?} should be supported");
-        assert!(!used.contains(o), "{o:?} is emitted after all: drop it from NEVER_EMITTED");
+        assert!(
+            !used.contains(o),
+            "{o:?} is emitted after all: drop it from NEVER_EMITTED"
+        );
     }
     let missing: Vec<Opcode> = SUPPORTED
         .iter()

@@ -75,10 +75,7 @@ fn loops_returns_short_circuits_and_exit() {
     // Only the third noisy() is evaluated: 0 + 2 + 4 = 6. classify: -1 + 10·0 + 100·1 = 99.
     assert_eq!(ints(&ctx, &g, 0, "iout"), [147, 8, 86, 6, 40, 1]);
     close(&floats(&ctx, &g, 0, "fout"), &[99.0], 0.0);
-    assert_eq!(
-        svc.out(),
-        "noisy(3)\nflow 147 8 86 6 40 99\nafter exit\n"
-    );
+    assert_eq!(svc.out(), "noisy(3)\nflow 147 8 86 6 40 99\nafter exit\n");
 
     let g = single("vm_flow", vec![("stop", iv(&[1])), ("n", iv(&[1]))]);
     let (ctx, svc) = shade(&g, &grid(0, 0, 2, 2));
@@ -167,7 +164,11 @@ fn math_builtins_and_their_safe_edge_cases() {
     ];
     let got = floats(&ctx, &g, 0, "fout");
     close(&got[..want.len()], &want, 2e-5);
-    assert!(!got[58].is_nan() && got[58] > 1e37, "exp(1e30) = {}", got[58]);
+    assert!(
+        !got[58].is_nan() && got[58] > 1e37,
+        "exp(1e30) = {}",
+        got[58]
+    );
     assert_eq!(ints(&ctx, &g, 0, "iout"), [1, 0, 1, 1, 0, 1, 0, 0, 428]);
     // mix per component (2, 2, 6) + safe sqrt (2, 3, 0) + clamp (0, 0.5, 1).
     close(&floats(&ctx, &g, 0, "cout"), &[4.0, 5.5, 7.0], 1e-6);

@@ -159,3 +159,37 @@ fn renderer_queries() {
     let i = ints(&ctx, &g, 0, "iout");
     assert_eq!((i[7], i[8]), (2, 1));
 }
+
+#[test]
+fn derivatives_survive_assignments_constructors_transforms_and_functions() {
+    let g = single("vm_chain", vec![]);
+    let mut sg = grid(2, 1, 5, 5); // u = 0.5, v = 0.25, du/dx = dv/dy = 0.25
+    sg.object2common = osl_mat([
+        2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 1.0, 2.0, 3.0, 1.0,
+    ]);
+    let (ctx, svc) = shade(&g, &sg);
+    let (u, d) = (0.5f32, 0.25f32);
+    let p = sg.p.val;
+    let want = [
+        d,                           // c[1] = u
+        d,                           // arr[0] = u
+        d,                           // Dy(arr[1] = v)
+        3.0 * d,                     // vector(u, v, 0)·3
+        2.0 * d,                     // (P·xf).x = 2·P.x + 5
+        3.0 * d,                     // Dy((P·xf).y)
+        2.0 * d,                     // twice(u)
+        2.0 * u * d,                 // pow(u, 2)
+        6.0 * u * (1.0 - u) * d,     // smoothstep(0, 1, u)
+        2.0 * d,                     // mix(1, 3, u)
+        2.0 * p.x * d,               // dot(P, P)
+        p.x * d / p.length(),        // length(P)
+        2.0 * u * d,                 // the taken branch u·u
+        2.0 * d,                     // object → world scales by 2
+        d / ((1.0 + u) * (1.0 + u)), // u/(1 + u)
+        (u.exp() * u.sqrt() + u.exp() / (2.0 * u.sqrt())) * d,
+    ];
+    close(&floats(&ctx, &g, 0, "fout"), &want, 1e-5);
+    // float → int truncates toward zero.
+    assert_eq!(ints(&ctx, &g, 0, "iout"), [-27, -3]);
+    assert_eq!(svc.out(), "chain 0.25 0.5\n");
+}

@@ -42,9 +42,9 @@ fn abc(b_values: Vec<(&str, ParamValue)>) -> Vec<LayerSpec> {
 #[test]
 fn three_layers_with_every_kind_of_connection_and_priority() {
     let layers = abc(vec![
-        ("x", fv(&[0.75])),  // instance value beats the init code `x = u`
-        ("z", fv(&[50.0])),  // … but a connection beats the instance value
-        ("w", fv(&[60.0])),  // instance value beats the default 6
+        ("x", fv(&[0.75])), // instance value beats the init code `x = u`
+        ("z", fv(&[50.0])), // … but a connection beats the instance value
+        ("w", fv(&[60.0])), // instance value beats the default 6
     ]);
     let conns = [
         conn("A.fout", "B.fin"),
@@ -59,13 +59,13 @@ fn three_layers_with_every_kind_of_connection_and_priority() {
     assert_eq!(g.warnings(), &[] as &[String]);
     let sg = grid(1, 0, 3, 3); // u = 0.5, v = 0
     let (ctx, svc) = shade(&g, &sg);
-    // A (scale 2): fout = u·2 = 1, Cout = (2, 4, 6), pair = (20, 40).
+    // A (scale 2): fout = u·2 = 1, Cout = (2, 4 + u, 6), pair = (20, 40).
     close(&floats(&ctx, &g, 0, "fout"), &[1.0], 0.0);
-    // B: fin 1 (connected), x 0.75 (instance), y = v + 1 (init code), z = Cout[1] = 4,
+    // B: fin 1 (connected), x 0.75 (instance), y = v + 1 (init code), z = Cout[1] = 4.5,
     // w 60, pin = (20, 40).
     close(
         &floats(&ctx, &g, 1, "report"),
-        &[1.0, 0.75, 1.0, 4.0, 60.0, 20.0, 40.0, 0.0],
+        &[1.0, 0.75, 1.0, 4.5, 60.0, 20.0, 40.0, 0.0],
         0.0,
     );
     close(&floats(&ctx, &g, 1, "Cout"), &[1.0, 1.0, 1.0], 0.0);
@@ -161,4 +161,20 @@ fn build_errors_name_the_problem() {
         err(&l, &[conn("A.Cout[3]", "C.fin")]),
         "\"Cout[3]\": index 3 is out of range"
     );
+}
+
+#[test]
+fn derivatives_flow_through_connections() {
+    let layers = [
+        layer("A", "vm_net_a", vec![]),
+        layer("E", "vm_net_e", vec![]),
+    ];
+    let conns = [
+        conn("A.fout", "E.fin"),     // u·2
+        conn("A.fout", "E.cin"),     // float → colour: every channel u·2
+        conn("A.Cout[1]", "E.comp"), // 4 + u, one component
+    ];
+    let g = build(&layers, &conns).unwrap();
+    let (ctx, _) = shade(&g, &grid(1, 1, 5, 5)); // du/dx = 0.25
+    close(&floats(&ctx, &g, 1, "dout"), &[0.5, 0.5, 0.25], 1e-6);
 }

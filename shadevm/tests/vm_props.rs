@@ -10,8 +10,8 @@ use vm_harness::*;
 
 /// vm_expr.osl's formula, operation for operation.
 fn expr(a: f32, b: f32, c: f32, k: i32) -> (f32, i32) {
-    let r = (a * b - c) / (1.0 + a * a) + a.min(c) * b.max(-c) - b.abs() * k as f32
-        + c.floor() * 0.5;
+    let r =
+        (a * b - c) / (1.0 + a * a) + a.min(c) * b.max(-c) - b.abs() * k as f32 + c.floor() * 0.5;
     (r, k * 3 - k / 2 + k % 3)
 }
 

@@ -121,12 +121,12 @@ fn transforms_follow_osl_conventions() {
     let mut two = IDENT;
     two.iter_mut().step_by(5).for_each(|x| *x = 2.0);
     let mats: Vec<f32> = [
-        OBJ,                                    // matrix("object", 1): object → common
-        mul(&OBJ, &inverse(&SHADER)),           // object → shader
-        mul(&transpose(&XF), &two),             //
-        IDENT,                                  // xf / xf
-        inverse(&XF),                           // 1 / xf
-        inverse(&MYSPACE),                      // getmatrix("common", "myspace")
+        OBJ,                          // matrix("object", 1): object → common
+        mul(&OBJ, &inverse(&SHADER)), // object → shader
+        mul(&transpose(&XF), &two),   //
+        IDENT,                        // xf / xf
+        inverse(&XF),                 // 1 / xf
+        inverse(&MYSPACE),            // getmatrix("common", "myspace")
     ]
     .concat();
     close(&floats(&ctx, &g, 0, "mout"), &mats, 1e-5);
@@ -164,7 +164,7 @@ fn colour_spaces_round_trip_and_match_known_values() {
         c,
         yiq,
         c,
-        [0.9505, 1.0, 1.089], // D65 white in XYZ
+        [0.9505, 1.0, 1.089],  // D65 white in XYZ
         [0.3127, 0.3290, 1.0], // D65 chromaticity
         c,
         [1.0, 0.5, 0.0], // hsv red + half-value green
@@ -175,7 +175,10 @@ fn colour_spaces_round_trip_and_match_known_values() {
     close(&got[33..], &[srgb(0.5), 0.001 * 12.92, 1.0], 1e-4);
     let bb = &got[30..33];
     assert!(bb.iter().all(|x| x.is_finite() && *x > 0.0), "{bb:?}");
-    assert!((bb[2] / bb[0] - 1.0).abs() < 0.3, "6500 K is near white: {bb:?}");
+    assert!(
+        (bb[2] / bb[0] - 1.0).abs() < 0.3,
+        "6500 K is near white: {bb:?}"
+    );
     // Rec.709 luminance weights .2126 .7152 .0722.
     let lum = 0.2126 * 0.8 + 0.7152 * 0.4 + 0.0722 * 0.2;
     close(&floats(&ctx, &g, 0, "fout"), &[lum, 1.0], 1e-4);
@@ -191,7 +194,10 @@ fn blackbody_is_finite_positive_and_warmer_when_cooler() {
         let g = single("vm_color", vec![("kelvin", fv(&[k]))]);
         let (ctx, _) = shade(&g, &grid(0, 0, 2, 2));
         let bb = floats(&ctx, &g, 0, "cout")[30..33].to_vec();
-        assert!(bb.iter().all(|x| x.is_finite() && *x >= 0.0), "{k} K: {bb:?}");
+        assert!(
+            bb.iter().all(|x| x.is_finite() && *x >= 0.0),
+            "{k} K: {bb:?}"
+        );
         assert!(bb.iter().any(|x| *x > 0.0), "{k} K: {bb:?}");
         if k <= 3000.0 {
             assert!(bb[0] > bb[1] && bb[1] >= bb[2], "{k} K is reddish: {bb:?}");

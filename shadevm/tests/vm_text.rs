@@ -15,10 +15,7 @@ fn string_builtins() {
     );
     // strlen 11; startswith "hell"; not endswith "word"; stoi "42"; 'o' = 111; stoi of a
     // non-number is 0; substr from -5 is the last 5 characters; every string starts with "".
-    assert_eq!(
-        ints(&ctx, &g, 0, "iout"),
-        [11, 1, 0, 42, 111, 0, 5, 1]
-    );
+    assert_eq!(ints(&ctx, &g, 0, "iout"), [11, 1, 0, 42, 111, 0, 5, 1]);
     // stof reads the longest numeric prefix, as strtod does.
     close(&floats(&ctx, &g, 0, "fout"), &[-25.0], 0.0);
     let want = "i=3 f=0.25 s=hello world c=0.5 1 2 p=0 0 1\n\
@@ -47,7 +44,10 @@ fn closure_weights_sums_and_printing() {
     // 0·e has zero weight, so their sum is null and prints nothing.
     let parts = vec![
         diffuse("0.5, 0.25, 1"),
-        format!("{}\n\t+ (0.5, 0.5, 0.5) * emission ()", diffuse("1, 0.5, 2")),
+        format!(
+            "{}\n\t+ (0.5, 0.5, 0.5) * emission ()",
+            diffuse("1, 0.5, 2")
+        ),
         String::new(),
     ];
     assert_eq!(

@@ -658,9 +658,13 @@ fn slot_val(s: Slot) -> super::inst::Val {
     }
 }
 
-/// The part of a slot a connection names: one array element or one component.
-fn narrow(s: Slot, index: Option<u32>, name: &str) -> Result<Slot, GroupError> {
-    let Some(i) = index else { return Ok(s) };
+/// The part of a slot a connection names: one array element or one component. The float
+/// operand of a narrowed part keeps the derivative blocks of the whole symbol (its partials
+/// sit `total` floats after each value), so derivatives flow through `Cout[1]` connections.
+fn narrow(s: Slot, index: Option<u32>, name: &str) -> Result<(Slot, F), GroupError> {
+    let Some(i) = index else {
+        return Ok((s, s.f()));
+    };
     let (comps, count) = if s.array {
         (s.comps, s.len)
     } else {
@@ -672,41 +676,46 @@ fn narrow(s: Slot, index: Option<u32>, name: &str) -> Result<Slot, GroupError> {
         )));
     }
     if s.class == Class::Closure {
-        return Ok(Slot {
+        let part = Slot {
             off: s.off + i,
             len: 1,
             array: false,
             ..s
-        });
+        };
+        return Ok((part, part.f()));
     }
-    // A narrowed float keeps the derivative blocks of the whole symbol.
-    Ok(Slot {
+    let part = Slot {
         off: s.off + i * comps,
         comps,
         len: 1,
         array: false,
         base: if comps == 1 { BaseType::Float } else { s.base },
-        derivs: false,
         ..s
-    })
+    };
+    let f = F {
+        off: part.off,
+        n: comps,
+        dstride: s.f().dstride,
+    };
+    Ok((part, f))
 }
 
-fn copy_inst(src: Slot, dst: Slot) -> Option<Inst> {
+/// The copy a connection runs; float ends are given as operands (see [`narrow`]).
+fn copy_inst((src, sf): (Slot, F), (dst, df): (Slot, F)) -> Option<Inst> {
     Some(match (src.class, dst.class) {
         (Class::Float, Class::Float) => {
-            let (sf, df) = (src.f(), dst.f());
             if sf.n != df.n && sf.n != 1 {
                 return None;
             }
             Inst::CopyF { dst: df, src: sf }
         }
         (Class::Int, Class::Float) => Inst::IntToFloat {
-            dst: dst.f(),
+            dst: df,
             src: src.off,
         },
         (Class::Float, Class::Int) if src.total() == dst.total() => Inst::FloatToInt {
             dst: dst.off,
-            src: src.f(),
+            src: sf,
             n: dst.total(),
         },
         (Class::Int, Class::Int) if src.total() == dst.total() => Inst::CopyI {

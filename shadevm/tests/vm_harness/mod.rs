@@ -11,8 +11,7 @@ use nodal_shadevm::closure::ClosureRegistry;
 use nodal_shadevm::noise::Dual2;
 use nodal_shadevm::oso::{self, BaseType};
 use nodal_shadevm::vm::{
-    AttrDest, MessageKind, ParamValue, ShaderGlobals, ShaderGroup, ShadingContext, Services,
-    Value,
+    AttrDest, MessageKind, ParamValue, Services, ShaderGlobals, ShaderGroup, ShadingContext, Value,
 };
 
 pub fn load(name: &str) -> Arc<oso::OsoFile> {
@@ -21,7 +20,10 @@ pub fn load(name: &str) -> Arc<oso::OsoFile> {
 }
 
 pub fn single(name: &str, values: Vec<(&str, ParamValue)>) -> ShaderGroup {
-    let values = values.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+    let values = values
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
     ShaderGroup::single(load(name), values, ClosureRegistry::standard())
         .unwrap_or_else(|e| panic!("{e}"))
 }
@@ -137,10 +139,16 @@ impl Services for TestServices {
     fn message(&self, kind: MessageKind, text: &str) {
         match kind {
             MessageKind::Printf => self.out.lock().unwrap().push_str(text),
-            MessageKind::Warning => {
-                self.errors.lock().unwrap().push_str(&format!("WARNING: {text}"))
-            }
-            MessageKind::Error => self.errors.lock().unwrap().push_str(&format!("ERROR: {text}")),
+            MessageKind::Warning => self
+                .errors
+                .lock()
+                .unwrap()
+                .push_str(&format!("WARNING: {text}")),
+            MessageKind::Error => self
+                .errors
+                .lock()
+                .unwrap()
+                .push_str(&format!("ERROR: {text}")),
         }
     }
 }
@@ -186,7 +194,10 @@ pub fn close(got: &[f32], want: &[f32], tol: f32) {
         } else {
             (g - w).abs() <= tol * w.abs().max(1.0)
         };
-        assert!(ok, "element {i}: got {g}, want {w}\n got {got:?}\nwant {want:?}");
+        assert!(
+            ok,
+            "element {i}: got {g}, want {w}\n got {got:?}\nwant {want:?}"
+        );
     }
 }
 
