@@ -2,7 +2,7 @@
 //! hand-written files whose targets do not nest.
 
 use nodal_shadevm::oso::{
-    self, Block, ErrorKind, LoopKind, MAX_NESTING, Node, OpRange, OsoError, OsoFile,
+    self, Block, ErrorKind, LoopKind, MAX_NESTING, Node, OpRange, Opcode, OsoError, OsoFile,
 };
 
 fn load(name: &str) -> OsoFile {
@@ -173,13 +173,25 @@ fn nested_loops_with_break_continue_and_function_returns() {
 
 #[test]
 fn exit_and_end_are_plain_ops() {
-    let f = load("unsupported");
+    // vm_flow.osl ends with `if (stop) exit(); …`; the unsupported fixture no longer exits.
+    let f = load("vm_flow");
     let main = f.flow.main().expect("main");
-    let Node::If { then_block, .. } = &main.body.nodes[8] else {
-        panic!()
+    let exits: Vec<&Node> = main
+        .body
+        .nodes
+        .iter()
+        .filter(|n| match n {
+            Node::If { then_block, .. } => {
+                matches!(then_block.nodes[..], [Node::Op(i)] if f.code[i as usize].opcode == Opcode::Exit)
+            }
+            _ => false,
+        })
+        .collect();
+    assert_eq!(exits.len(), 1, "{:?}", main.body.nodes);
+    let Some(&Node::Op(last)) = main.body.nodes.last() else {
+        panic!("{:?}", main.body.nodes)
     };
-    assert_eq!(then_block.nodes, [Node::Op(9)]);
-    assert_eq!(main.body.nodes.last(), Some(&Node::Op(10)));
+    assert_eq!(f.code[last as usize].opcode, Opcode::End);
 }
 
 #[test]

@@ -47,9 +47,9 @@ fn inverse(a: &M) -> M {
         m[c].iter_mut().for_each(|x| *x /= d);
         for r in 0..4 {
             if r != c {
-                let f = m[r][c];
-                for k in 0..8 {
-                    m[r][k] -= f * m[c][k];
+                let (f, pivot) = (m[r][c], m[c]);
+                for (x, p) in m[r].iter_mut().zip(pivot) {
+                    *x -= f * p;
                 }
             }
         }
