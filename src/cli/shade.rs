@@ -163,9 +163,11 @@ fn declare_group(setup: &[Setup]) -> Result<GroupSpec, SetupError> {
 }
 
 /// Replays the shades' messages as testshade's journal reader does: printf text to stdout
-/// as is; warnings and errors to stderr with OIIO's `WARNING: `/`ERROR: ` prefix and a
-/// newline, each suppressed when the same text is among the last 25 reported.
-fn replay_messages(messages: Vec<services::Message>) {
+/// as is; warnings and errors to stderr with OIIO's `WARNING: `/`ERROR: ` prefix and
+/// newline (so `warning("hi\n")` ends in an empty line, as in OSL's testsuite), each
+/// suppressed when the same text is among the last 25 reported (unless `error_repeats`).
+/// Warnings beyond `max_warnings_per_thread` were never journaled.
+fn replay_messages(messages: Vec<services::Message>, opts: &args::Options) {
     use std::collections::VecDeque;
     use std::io::Write;
     const HISTORY: usize = 25;
@@ -173,25 +175,33 @@ fn replay_messages(messages: Vec<services::Message>) {
     let mut seen_warn: VecDeque<String> = VecDeque::new();
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
+    let mut warnings = 0usize;
     for m in messages {
         let (prefix, seen) = match m.kind {
             MessageKind::Printf => {
                 let _ = out.write_all(m.text.as_bytes());
                 continue;
             }
-            MessageKind::Warning => ("WARNING: ", &mut seen_warn),
+            MessageKind::Warning => {
+                warnings += 1;
+                if opts.max_warnings > 0 && warnings > opts.max_warnings {
+                    continue;
+                }
+                ("WARNING: ", &mut seen_warn)
+            }
             MessageKind::Error => ("ERROR: ", &mut seen_err),
         };
-        if seen.contains(&m.text) {
-            continue;
+        if !opts.error_repeats {
+            if seen.contains(&m.text) {
+                continue;
+            }
+            if seen.len() >= HISTORY {
+                seen.pop_front();
+            }
+            seen.push_back(m.text.clone());
         }
-        if seen.len() >= HISTORY {
-            seen.pop_front();
-        }
-        seen.push_back(m.text.clone());
         let _ = out.flush();
-        let nl = if m.text.ends_with('\n') { "" } else { "\n" };
-        eprint!("{prefix}{}{nl}", m.text);
+        eprintln!("{prefix}{}", m.text);
     }
     let _ = out.flush();
 }
@@ -206,7 +216,8 @@ pub fn run(a: &Args) -> u8 {
         return exit::OK;
     }
     if let Err(e) = output::check_files(&opts) {
-        return usage_error(&e);
+        eprintln!("ERROR: {e}");
+        return exit::ERRORS;
     }
     let spec = match declare_group(&opts.setup) {
         Ok(s) => s,
@@ -281,7 +292,7 @@ pub fn run(a: &Args) -> u8 {
         let _ = out.flush();
     }
     let messages = std::mem::take(&mut *rend.messages.lock().unwrap_or_else(|e| e.into_inner()));
-    replay_messages(messages);
+    replay_messages(messages, &opts);
 
     if requested.len() == 1 && requested[0].1 == "null" {
         println!();

@@ -47,6 +47,10 @@ pub struct Options {
     pub vary_vdxdy: bool,
     pub vary_pdxdy: bool,
     pub groupname: String,
+    /// `--options error_repeats=1`: report repeated warnings and errors too.
+    pub error_repeats: bool,
+    /// `--options max_warnings_per_thread=N` (OSL's default 100; 0 = unlimited).
+    pub max_warnings: usize,
 }
 
 impl Default for Options {
@@ -71,6 +75,8 @@ impl Default for Options {
             vary_vdxdy: false,
             vary_pdxdy: false,
             groupname: String::new(),
+            error_repeats: false,
+            max_warnings: 100,
         }
     }
 }
@@ -247,7 +253,6 @@ fn ignorable_option(name: &str) -> bool {
             "optimize"
                 | "range_checking"
                 | "max_local_mem_KB"
-                | "error_repeats"
                 | "countlayerexecs"
                 | "profile"
                 | "compile_report"
@@ -366,9 +371,16 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
             Kind::GroupName => o.groupname = v[0].clone(),
             Kind::Options => {
                 for item in v[0].split(',').map(str::trim).filter(|s| !s.is_empty()) {
-                    let key = item.split('=').next().unwrap_or(item).trim();
+                    let (key, value) = item.split_once('=').unwrap_or((item, ""));
+                    // OSL allows a type before the name ("int lazylayers=0").
+                    let key = key.trim();
                     let key = key.rsplit(' ').next().unwrap_or(key);
-                    if !ignorable_option(key) {
+                    let value = value.trim().trim_matches('"');
+                    if key == "error_repeats" {
+                        o.error_repeats = parse_int(arg, key, value)? != 0;
+                    } else if key == "max_warnings_per_thread" {
+                        o.max_warnings = parse_int(arg, key, value)?.max(0) as usize;
+                    } else if !ignorable_option(key) {
                         return Err(format!(
                             "option {arg}: ShadingSystem option \"{key}\" is not supported"
                         ));
@@ -406,7 +418,8 @@ arguments. Options take one or two leading dashes.
   --iters N                       shade the grid N times
   --scaleuv, --offsetst U V       scale and offset u and v
   --vary_udxdy, --vary_vdxdy, --vary_pdxdy   varying derivatives
-  --options LIST                  only optimisation options (opt_*, lazy*, llvm_*, ...)
+  --options LIST                  error_repeats=, max_warnings_per_thread=, and options
+                                  that only steer optimisation (opt_*, lazy*, llvm_*, ...)
   -t N, -O0/-O1/-O2, --batched, ... accepted and ignored (speed only)
 
 Shader names are looked up as NAME.oso (or NAME) in the current directory and in

@@ -262,52 +262,67 @@ mod tests {
 
     #[test]
     fn inference() {
-        use BaseType::*;
-        use ParamValue::*;
-        assert_eq!(v("", "3"), (Int, None, Int(vec![3])));
-        assert_eq!(v("", "-3"), (Int, None, Int(vec![-3])));
-        assert_eq!(v("", "3.5"), (Float, None, Float(vec![3.5])));
-        assert_eq!(v("", "1e3"), (Float, None, Float(vec![1000.0])));
-        assert_eq!(v("", "1,2,3"), (Vector, None, Float(vec![1.0, 2.0, 3.0])));
-        assert_eq!(v("", "1, 2, 3"), (Vector, None, Float(vec![1.0, 2.0, 3.0])));
-        assert_eq!(v("", "1 2 3"), (String, None, Str(vec!["1 2 3".into()])));
-        assert_eq!(v("", "hello"), (String, None, Str(vec!["hello".into()])));
-        assert_eq!(v("", "3x"), (String, None, Str(vec!["3x".into()])));
+        use BaseType as B;
+        use ParamValue as P;
+        assert_eq!(v("", "3"), (B::Int, None, P::Int(vec![3])));
+        assert_eq!(v("", "-3"), (B::Int, None, P::Int(vec![-3])));
+        assert_eq!(v("", "3.5"), (B::Float, None, P::Float(vec![3.5])));
+        assert_eq!(v("", "1e3"), (B::Float, None, P::Float(vec![1000.0])));
+        assert_eq!(
+            v("", "1,2,3"),
+            (B::Vector, None, P::Float(vec![1.0, 2.0, 3.0]))
+        );
+        assert_eq!(
+            v("", "1, 2, 3"),
+            (B::Vector, None, P::Float(vec![1.0, 2.0, 3.0]))
+        );
+        assert_eq!(
+            v("", "1 2 3"),
+            (B::String, None, P::Str(vec!["1 2 3".into()]))
+        );
+        assert_eq!(
+            v("", "hello"),
+            (B::String, None, P::Str(vec!["hello".into()]))
+        );
+        assert_eq!(v("", "3x"), (B::String, None, P::Str(vec!["3x".into()])));
         let m: Vec<f32> = (1..=16).map(|i| i as f32).collect();
         let ms = m
             .iter()
             .map(|f| f.to_string())
             .collect::<Vec<_>>()
             .join(",");
-        assert_eq!(v("", &ms), (Matrix, None, Float(m)));
-        assert_eq!(v(":type=float", "3"), (Float, None, Float(vec![3.0])));
-        assert_eq!(v(":type=int", "2.5"), (Int, None, Int(vec![2])));
+        assert_eq!(v("", &ms), (B::Matrix, None, P::Float(m)));
+        assert_eq!(v(":type=float", "3"), (B::Float, None, P::Float(vec![3.0])));
+        assert_eq!(v(":type=int", "2.5"), (B::Int, None, P::Int(vec![2])));
         assert_eq!(
             v(":type=color", "1 2 3"),
-            (Color, None, Float(vec![1.0, 2.0, 3.0]))
+            (B::Color, None, P::Float(vec![1.0, 2.0, 3.0]))
         );
         assert_eq!(
             v(":type=color", "0.5"),
-            (Color, None, Float(vec![0.5, 0.0, 0.0]))
+            (B::Color, None, P::Float(vec![0.5, 0.0, 0.0]))
         );
         assert_eq!(
             v(":type=float[4]", "1,2,3,4"),
-            (Float, Some(4), Float(vec![1.0, 2.0, 3.0, 4.0]))
+            (B::Float, Some(4), P::Float(vec![1.0, 2.0, 3.0, 4.0]))
         );
-        assert_eq!(v(":type=int[2]", "7 8"), (Int, Some(2), Int(vec![7, 8])));
+        assert_eq!(
+            v(":type=int[2]", "7 8"),
+            (B::Int, Some(2), P::Int(vec![7, 8]))
+        );
         assert_eq!(
             v(":type=string[3]", "a,b"),
             (
-                String,
+                B::String,
                 Some(3),
-                Str(vec!["a".into(), "b".into(), "".into()])
+                P::Str(vec!["a".into(), "b".into(), "".into()])
             )
         );
         assert_eq!(
             v(":type=string", "12"),
-            (String, None, Str(vec!["12".into()]))
+            (B::String, None, P::Str(vec!["12".into()]))
         );
-        assert_eq!(v(":interpolated=1", "4"), (Int, None, Int(vec![4])));
+        assert_eq!(v(":interpolated=1", "4"), (B::Int, None, P::Int(vec![4])));
         assert!(parse_param(":type=bogus", "x", "1").is_err());
     }
 }

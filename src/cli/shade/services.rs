@@ -270,6 +270,8 @@ impl Services for SimpleRenderer {
             _ => {}
         }
         if object == Some("options") && name == "blahblah" {
+            // testshade's literal, not π.
+            #[allow(clippy::approx_constant)]
             return put_floats(dest, 1, &[3.14159]);
         }
         if object.is_none() && name == "shading:index" {
