@@ -43,6 +43,7 @@ impl Lowerer<'_> {
                     kind,
                     fmt: self.slot(fmt).off,
                     args: args.into(),
+                    shader: Arc::from(self.file.name.as_str()),
                 })));
                 Ok(())
             }

@@ -403,7 +403,7 @@ impl ShadingContext {
             svc.message(
                 MessageKind::Error,
                 &format!(
-                    "Index [{i}] out of range [0..{}]: {} (layer \"{}\", shader {})\n",
+                    "Index [{i}] out of range [0..{}]: {} (layer \"{}\", shader {})",
                     len.saturating_sub(1),
                     ins.source,
                     layer.name,

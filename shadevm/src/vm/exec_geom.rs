@@ -225,9 +225,7 @@ impl ShadingContext {
                         if self.reported.insert(*op) {
                             svc.message(
                                 MessageKind::Error,
-                                &format!(
-                                    "Unknown color space transformation \"{fa}\" -> \"{fb}\"\n"
-                                ),
+                                &format!("Unknown color space transformation \"{fa}\" -> \"{fb}\""),
                             );
                         }
                         for k in 0..3 {
@@ -287,7 +285,7 @@ impl ShadingContext {
             if self.reported.insert(key) {
                 svc.message(
                     MessageKind::Error,
-                    &format!("Unknown transformation \"{}\"\n", names.join("\", \"")),
+                    &format!("Unknown transformation \"{}\"", names.join("\", \"")),
                 );
             }
         }

@@ -63,14 +63,21 @@ impl ShadingContext {
                 let text = match text {
                     Ok(t) => t,
                     Err(e) => {
-                        svc.message(MessageKind::Error, &format!("format \"{fmt}\": {e}\n"));
+                        svc.message(MessageKind::Error, &format!("format \"{fmt}\": {e}"));
                         return;
                     }
                 };
                 match p.kind {
                     Message::Printf => svc.message(MessageKind::Printf, &text),
-                    Message::Warning => svc.message(MessageKind::Warning, &text),
-                    Message::Error => svc.message(MessageKind::Error, &text),
+                    // OSL prefixes what shaders report (its printf code generation).
+                    Message::Warning => svc.message(
+                        MessageKind::Warning,
+                        &format!("Shader warning [{}]: {text}", p.shader),
+                    ),
+                    Message::Error => svc.message(
+                        MessageKind::Error,
+                        &format!("Shader error [{}]: {text}", p.shader),
+                    ),
                     Message::Format(dst) => {
                         let id = self.intern(g, &text);
                         self.regs.s[dst as usize] = id;
@@ -220,7 +227,7 @@ impl ShadingContext {
                 match NoiseKind::resolve(&name, op.periodic, NameSource::Runtime) {
                     Ok(k) => k,
                     Err(e) => {
-                        svc.message(MessageKind::Error, &format!("{e}\n"));
+                        svc.message(MessageKind::Error, &e.to_string());
                         for k in 0..op.dst.n {
                             put_plain(&mut self.regs.f, op.dst, k, 0.0);
                         }
@@ -522,7 +529,7 @@ impl ShadingContext {
         if let Err(e) = result
             && self.reported.insert(op.op)
         {
-            svc.message(MessageKind::Error, &format!("{e}\n"));
+            svc.message(MessageKind::Error, &e.to_string());
         }
         for k in 0..op.dst.n {
             put_plain(&mut self.regs.f, op.dst, k, out[(k as usize).min(n - 1)]);

@@ -149,13 +149,15 @@ pub trait Services: Sync {
         None
     }
 
-    /// Output of `printf`, `warning` and `error`, formatted. The default prints printf to
-    /// stdout and the others to stderr, as testshade does.
+    /// Output of `printf` (as formatted), and of `warning`, `error` and the VM's own run-time
+    /// errors (as OSL hands them to its error handler: shader messages prefixed with
+    /// `Shader warning [NAME]: `, no newline added). The default prints printf to stdout and
+    /// the others to stderr with a newline, as testshade's handler does.
     fn message(&self, kind: MessageKind, text: &str) {
         match kind {
             MessageKind::Printf => print!("{text}"),
-            MessageKind::Warning => eprint!("WARNING: {text}"),
-            MessageKind::Error => eprint!("ERROR: {text}"),
+            MessageKind::Warning => eprintln!("WARNING: {text}"),
+            MessageKind::Error => eprintln!("ERROR: {text}"),
         }
     }
 }

@@ -148,6 +148,8 @@ pub struct Printf {
     pub kind: Message,
     pub fmt: u32,
     pub args: Box<[Val]>,
+    /// The shader's name, for the prefix OSL gives `warning` and `error` text.
+    pub shader: Arc<str>,
 }
 
 #[derive(Clone, Debug)]
