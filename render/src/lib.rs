@@ -4,6 +4,7 @@
 //! See `ARCHITECTURE.md`.
 
 pub mod accel;
+pub mod bsdf;
 pub mod camera;
 pub mod film;
 pub mod frame;
