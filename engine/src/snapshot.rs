@@ -52,6 +52,9 @@ pub struct NodeRecord {
 pub struct LayerRecord {
     pub layer: NodeRecord,
     pub drivers: Vec<NodeRecord>,
+    /// Handles connected to the layer's `lightset`, `set` nodes replaced by their members
+    /// (recursively); empty means every light.
+    pub lightset: Vec<NsiStr>,
 }
 
 /// One camera path seen through one of its screens.
@@ -92,6 +95,32 @@ fn path_id(path: &[NsiStr]) -> u32 {
 }
 
 impl Engine {
+    /// The lights of an output layer's `lightset`, with sets expanded.
+    fn lightset(&self, layer: Entity) -> Vec<NsiStr> {
+        let mut out = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<Entity> = incoming(&self.world, layer, Some(b"lightset"))
+            .into_iter()
+            .map(|l| l.from)
+            .collect();
+        while let Some(e) = stack.pop() {
+            if !seen.insert(e) {
+                continue;
+            }
+            if self.type_of(e) == Some(&NodeType::Set) {
+                stack.extend(
+                    incoming(&self.world, e, Some(b"objects"))
+                        .into_iter()
+                        .map(|l| l.from),
+                );
+            } else {
+                out.push(self.handle_of(e));
+            }
+        }
+        out.sort();
+        out
+    }
+
     fn record(&self, e: Entity) -> NodeRecord {
         NodeRecord {
             handle: self.handle_of(e),
@@ -167,6 +196,7 @@ impl Engine {
                                 .into_iter()
                                 .map(|d| self.record(d.from))
                                 .collect(),
+                            lightset: self.lightset(l.from),
                         })
                         .collect();
                     views.push(ViewRecord {
