@@ -10,3 +10,5 @@ pub mod film;
 pub mod frame;
 pub mod mesh;
 pub mod output;
+pub mod shading;
+pub mod trace;

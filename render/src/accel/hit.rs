@@ -38,6 +38,31 @@ const F32_SLACK: f64 = 1.0 / (1u64 << 18) as f64;
 const F64_SLACK: f64 = 1.0 / (1u64 << 48) as f64;
 
 impl Hit {
+    /// A hit at a chosen point of a triangle (a sampled light point), for shading only: it
+    /// carries no spawn offset, so rays must not be spawned from it.
+    pub fn synthetic(
+        instance: u32,
+        triangle: u32,
+        u: f32,
+        v: f32,
+        p_world: DVec3,
+        ng_world: DVec3,
+    ) -> Hit {
+        Hit {
+            instance,
+            geometry: 0,
+            triangle,
+            u,
+            v,
+            t: 0.0,
+            p_object: p_world,
+            p_world,
+            ng_object: ng_world,
+            ng_world,
+            offset: DVec3::ZERO,
+        }
+    }
+
     pub(crate) fn new(instance: u32, p: &Placed, slot: u32, h: TriHit) -> Hit {
         let v: [DVec3; 3] = p.blas.slot_vertices(slot).map(Vec3A::as_dvec3);
         let (u, w) = (h.u as f64, h.v as f64);

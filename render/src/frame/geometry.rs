@@ -35,7 +35,19 @@ pub struct Prepared {
     pub mesh: TriMesh,
     pub n: Option<OwnedPrimvar>,
     pub st: Option<OwnedPrimvar>,
+    /// Every other float primvar, for shaders' `getattribute`.
+    pub primvars: std::collections::HashMap<String, OwnedPrimvar>,
 }
+
+impl OwnedPrimvar {
+    /// Floats per value.
+    pub fn components(&self) -> usize {
+        self.components
+    }
+}
+
+/// Mesh attributes that are topology or positions, not primvars.
+const NOT_PRIMVARS: &[&str] = &["P", "N", "st", "nvertices", "nholes", "clockwisewinding"];
 
 fn flags_class(flags: Flags) -> Option<PrimvarClass> {
     if flags.contains(Flags::PER_FACE) {
@@ -112,12 +124,28 @@ pub fn prepare(decl: &GeometryDecl, attrs: &Attributes) -> (Option<Prepared>, Ve
     };
     let n = bind("N", 3);
     let st = bind("st", 2);
+    let mut primvars = std::collections::HashMap::new();
+    for (name, attr) in &attrs.0 {
+        let name = name.to_string();
+        let arg = attr.first();
+        if NOT_PRIMVARS.contains(&name.as_str())
+            || name.ends_with(".indices")
+            || name.starts_with("subdivision")
+            || !matches!(arg.values(), Values::F32(_))
+        {
+            continue;
+        }
+        if let Ok(Some(p)) = primvar(attrs, &name, arg.item_size().max(1), &mesh) {
+            primvars.insert(name, p);
+        }
+    }
     (
         Some(Prepared {
             positions,
             mesh,
             n,
             st,
+            primvars,
         }),
         problems,
     )

@@ -9,6 +9,7 @@
 //! - [`renderer`]: BLAS/TLAS kept across frames, the parallel tile loop.
 //! - [`control`]: stopping and suspending a frame from another thread.
 //! - [`passes`]: progressive passes and the coarse preview's resolution divider.
+//! - [`shading`]: per-frame shading setup: layer sources, instance materials, lights.
 
 pub mod builtin;
 pub mod control;
@@ -18,6 +19,7 @@ pub mod params;
 pub mod passes;
 pub mod renderer;
 pub mod sampler;
+pub mod shading;
 pub mod view;
 
 pub use control::FrameControl;

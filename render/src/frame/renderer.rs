@@ -1,19 +1,19 @@
 //! The renderer of one context: keeps BLAS and the TLAS across frames, driven by the
 //! engine snapshot's revisions, and renders every view of a snapshot in parallel tiles.
 
-use super::builtin::{Builtin, Surface, eval};
+use super::builtin::{Surface, eval};
 use super::control::FrameControl;
 use super::geometry::{Prepared, prepare};
 use super::options::RenderOptions;
 use super::params::i32_1;
 use super::passes;
 use super::sampler::{frame_seed, pixel_sample};
+use super::shading::LayerSource;
 use super::view::{ViewSetup, setup};
 use crate::accel::{Blas, BuildQuality, Instance, Ray, Scene, TlasUpdate};
 use crate::camera::PixelRect;
 use crate::film::{Film, quantize};
 use crate::mesh::shading_normal;
-use crate::output::VariableSource;
 use glam::{DMat3, DMat4};
 use nodal_engine::resolve::{Value, effective};
 use nodal_engine::snapshot::{GeometryRecord, InstanceRecord, RenderSnapshot};
@@ -45,6 +45,82 @@ struct InstanceInfo {
     id: u32,
     object_id: u32,
     prepared: Arc<Prepared>,
+    /// World-space surface area, for `surfacearea()`.
+    area: f32,
+}
+
+/// What a frame's views share for shading.
+struct FrameShading<'a> {
+    on: bool,
+    settings: crate::trace::TraceSettings,
+    log: &'a FrameLog,
+    discarded: &'a AtomicU64,
+}
+
+/// A colour into a layer of `out.len()` components: a scalar layer takes its luminance.
+fn put_color(out: &mut [f32], c: glam::Vec3) {
+    match out.len() {
+        0 => {}
+        1 => out[0] = super::shading::lum(c),
+        n => {
+            for (i, o) in out.iter_mut().enumerate().take(n.min(3)) {
+                *o = c[i];
+            }
+        }
+    }
+}
+
+/// Per-thread state of the path tracer.
+struct TraceThread {
+    th: crate::trace::ThreadShading,
+    bsdf: crate::bsdf::Bsdf,
+}
+
+/// Where a sample comes from: pixel, sample index and frame seed (the path's random stream).
+#[derive(Copy, Clone)]
+struct SampleId {
+    x: i32,
+    y: i32,
+    index: u32,
+    seed: u32,
+}
+
+/// Shader messages of a frame, kept once each (a shader's printf runs at every shade; a
+/// thousand different lines are plenty) and given to the report after the frame.
+type Said = (HashSet<String>, Vec<(Level, Code, String)>);
+
+#[derive(Default)]
+struct FrameLog {
+    said: Mutex<Said>,
+}
+
+impl crate::shading::ShaderLog for FrameLog {
+    fn log(&self, kind: nodal_shadevm::vm::MessageKind, text: &str) {
+        use nodal_shadevm::vm::MessageKind;
+        let Ok(mut said) = self.said.lock() else {
+            return;
+        };
+        if said.0.len() >= 1000 || !said.0.insert(text.to_string()) {
+            return;
+        }
+        let (level, code) = match kind {
+            MessageKind::Printf => (Level::Info, Code::RENDER_SETUP),
+            MessageKind::Warning => (Level::Warning, Code::RENDER_SETUP),
+            MessageKind::Error => (Level::Error, Code::RENDER_FAILED),
+        };
+        said.1
+            .push((level, code, format!("shader: {}", text.trim_end())));
+    }
+}
+
+impl FrameLog {
+    fn flush(&self, report: &dyn Report) {
+        if let Ok(mut said) = self.said.lock() {
+            for (level, code, m) in said.1.drain(..) {
+                report.report(Diagnostic::new(level, code, m));
+            }
+        }
+    }
 }
 
 /// What a frame did, for tests, benchmarks and statistics.
@@ -71,6 +147,11 @@ pub struct Renderer {
     /// Wall time per camera sample of the last frame: sizes the next progressive preview.
     seconds_per_sample: f64,
     pool: Option<(usize, Arc<rayon::ThreadPool>)>,
+    shaders: crate::shading::ShaderCache,
+    textures: Arc<nodal_shadevm::texture::TextureSystem>,
+    /// The path tracer's view of the instances and lights, rebuilt by frames that shade.
+    shade_instances: Vec<Option<crate::trace::ShadeInstance>>,
+    lights: crate::trace::LightSet,
 }
 
 impl Default for Renderer {
@@ -81,7 +162,7 @@ impl Default for Renderer {
 
 /// `visibility` values are read loosely, as 3Delight does: a number is visible when not 0,
 /// any string is visible.
-fn truthy(v: &Value) -> bool {
+pub(super) fn truthy(v: &Value) -> bool {
     match v {
         Value::Attr(a) => match a.first().values() {
             Values::I32(x) => x.first().is_none_or(|&x| x != 0),
@@ -112,6 +193,10 @@ impl Renderer {
             // Before any measurement: about a million samples a second.
             seconds_per_sample: 1e-6,
             pool: None,
+            shaders: crate::shading::ShaderCache::new(),
+            textures: Arc::new(nodal_shadevm::texture::TextureSystem::new(250 << 20)),
+            shade_instances: Vec::new(),
+            lights: crate::trace::LightSet::default(),
         }
     }
 
@@ -215,6 +300,10 @@ impl Renderer {
             );
         }
         let Some(mut prepared) = prepared else {
+            // Environments are lights, handled by the shading setup, not traced geometry.
+            if g.ty == nodal_engine::NodeType::Environment {
+                return None;
+            }
             self.say(
                 report,
                 Level::Warning,
@@ -307,6 +396,7 @@ impl Renderer {
             id: inst.id,
             object_id: hash(g.handle.as_bytes()),
             prepared: prepared.clone(),
+            area: super::shading::world_area(prepared, transform),
         }
     }
 
@@ -336,6 +426,64 @@ impl Renderer {
             object_id: info.map_or(0, |i| i.object_id),
             instance_id: info.map_or(0, |i| i.id),
         }
+    }
+
+    /// Compiles the networks that changed, gives every instance its material (the default
+    /// one when it has none, or its network is broken), and gathers the lights.
+    fn prepare_shading(
+        &mut self,
+        snap: &RenderSnapshot,
+        report: &dyn Report,
+        log: &FrameLog,
+        settings: &crate::trace::TraceSettings,
+    ) {
+        let mut said = Vec::new();
+        self.shaders.update(&snap.networks, &mut |m| said.push(m));
+        for m in said {
+            self.say(report, Level::Warning, Code::RENDER_SETUP, m);
+        }
+        if let Some(mb) = super::params::f64_1(&snap.global, "texturememory")
+            && mb > 0.0
+        {
+            self.textures.set_max_bytes((mb * 1048576.0) as usize);
+        }
+        let default = self.shaders.default_material().clone();
+        let material = |key: Option<u64>| -> Arc<nodal_shadevm::vm::ShaderGroup> {
+            key.and_then(|k| self.shaders.group(k))
+                .cloned()
+                .unwrap_or_else(|| default.clone())
+        };
+        let mut table = Vec::with_capacity(self.instances.len());
+        for (i, info) in self.instances.iter().enumerate() {
+            table.push(info.as_ref().map(|info| {
+                let attrs = &snap.instances[i].attributes;
+                let m = material(nodal_engine::networks::slot_shader(attrs, "surfaceshader"));
+                super::shading::shade_instance(
+                    (&info.prepared, info.transform, info.normal, info.area),
+                    &snap.instances[i],
+                    m,
+                )
+            }));
+        }
+        self.shade_instances = table;
+        let shaders = &self.shaders;
+        let envs = super::shading::environments(snap, &mut |key| {
+            key.and_then(|k| shaders.group(k)).cloned()
+        });
+        let mut th = crate::trace::ThreadShading::default();
+        let empty = crate::trace::LightSet::default();
+        let no_groups = crate::trace::LightGroups::default();
+        let scene = crate::trace::ShadingScene {
+            groups: &no_groups,
+            accel: &self.scene,
+            instances: &self.shade_instances,
+            lights: &empty,
+            settings: *settings,
+            textures: &self.textures,
+            camera_to_world: glam::Mat4::IDENTITY,
+            log,
+        };
+        self.lights = crate::trace::LightSet::build(&scene, envs, &mut th);
     }
 
     /// Renders every view of `snap` into its drivers. `progress(done, total)` is called as
@@ -439,27 +587,28 @@ impl Renderer {
                     * passes.len()) as u64
             })
             .sum();
+        let shades = views
+            .iter()
+            .any(|(v, _)| v.layers.iter().any(|l| LayerSource::of(l).shades()));
+        let log = FrameLog::default();
+        let settings = crate::trace::TraceSettings::decode(&snap.global);
+        if shades {
+            self.prepare_shading(snap, report, &log, &settings);
+        }
+        let discarded = AtomicU64::new(0);
         let done = AtomicU64::new(0);
         let started = std::time::Instant::now();
         for (view, static_pattern) in views {
             let seed = frame_seed(control.frame().unwrap_or(options.frame), static_pattern);
             for l in &view.layers {
-                if !matches!(l.variable_source, VariableSource::Builtin)
-                    || Builtin::parse(&l.variable_name).is_none()
-                {
-                    let why = match l.variable_source {
-                        VariableSource::Builtin => {
-                            format!("unknown built-in variable \"{}\"", l.variable_name)
-                        }
-                        _ => "shading is not available yet".into(),
-                    };
+                if LayerSource::of(l) == LayerSource::Unknown {
                     self.say(
                         report,
                         Level::Warning,
                         Code::RENDER_UNSUPPORTED,
                         format!(
-                            "output layer \"{}\" of {}: {why}; it renders black",
-                            l.name, view.name
+                            "output layer \"{}\" of {}: unknown built-in variable \"{}\"; it renders black",
+                            l.name, view.name, l.variable_name
                         ),
                     );
                 }
@@ -467,13 +616,31 @@ impl Renderer {
             if control.is_stopped() {
                 break;
             }
-            match self.render_view(view, seed, &options, &pool, &done, total, progress, control) {
+            let frame = FrameShading {
+                on: shades,
+                settings,
+                log: &log,
+                discarded: &discarded,
+            };
+            match self.render_view(
+                view, seed, &options, &pool, &done, total, progress, control, &frame,
+            ) {
                 Ok(rays) => {
                     out.views_rendered += 1;
                     out.camera_rays += rays;
                 }
                 Err(e) => self.say(report, Level::Error, Code::RENDER_FAILED, e),
             }
+        }
+        log.flush(report);
+        let lost = discarded.into_inner();
+        if lost > 0 {
+            self.say(
+                report,
+                Level::Warning,
+                Code::RENDER_FAILED,
+                format!("{lost} sample(s) were not finite and were discarded (rendered black)"),
+            );
         }
         out.stopped = control.is_stopped();
         if out.camera_rays > 0 && !out.stopped {
@@ -482,42 +649,159 @@ impl Renderer {
         out
     }
 
-    /// Traces the camera ray through `raster` and hands each layer's values to `put`.
+    /// Traces the camera ray through `raster` and hands each layer's values to `put`:
+    /// built-ins from the first hit, `Ci` and AOVs from the path tracer (when `shading`).
+    #[allow(clippy::too_many_arguments)]
     fn sample(
         &self,
         camera: &crate::camera::Camera,
         raster: glam::DVec2,
         layers: &[crate::output::OutputLayer],
-        kinds: &[Option<Builtin>],
+        kinds: &[LayerSource],
+        layer_groups: &[Option<usize>],
+        shading: Option<(
+            &crate::trace::ShadingScene<'_>,
+            &mut TraceThread,
+            SampleId,
+            &AtomicU64,
+        )>,
         values: &mut Vec<f32>,
         mut put: impl FnMut(usize, &[f32]),
     ) {
         let cr = camera.generate_ray(raster);
-        let ray = Ray {
-            origin: cr.origin,
-            dir: cr.direction,
-            tmin: cr.tmin,
-            tmax: cr.tmax,
+        let traced = kinds
+            .iter()
+            .any(|k| matches!(k, LayerSource::Ci | LayerSource::Aov(_)));
+        let first_hit = kinds
+            .iter()
+            .any(|k| matches!(k, LayerSource::Builtin(_) | LayerSource::Attribute(_)))
+            || shading.is_none();
+        let hit = if first_hit {
+            let ray = Ray {
+                origin: cr.origin,
+                dir: cr.direction,
+                tmin: cr.tmin,
+                tmax: cr.tmax,
+            };
+            self.scene.intersect_filtered(&ray, |id| {
+                self.instances
+                    .get(id as usize)
+                    .and_then(Option::as_ref)
+                    .is_none_or(|i| i.camera_visible)
+            })
+        } else {
+            None
         };
-        let hit = self.scene.intersect_filtered(&ray, |id| {
-            self.instances
-                .get(id as usize)
-                .and_then(Option::as_ref)
-                .is_none_or(|i| i.camera_visible)
-        });
         let surface = hit.map(|h| self.surface(&h, camera.depth(h.p_world)));
+        let mut path = None;
+        let mut scene = None;
+        if let Some((sc, t, id, lost)) = shading {
+            scene = Some(sc);
+            if traced {
+                let mut rng = crate::trace::rng::Rng::for_sample(id.x, id.y, id.index, id.seed);
+                let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, &cr, &mut rng);
+                if r.discarded {
+                    lost.fetch_add(1, Ordering::Relaxed);
+                }
+                path = Some(r);
+            }
+        }
         for (li, l) in layers.iter().enumerate() {
             let channels = l.channel_count();
             values.resize(channels, 0.0);
             let comps = l.layer_type.components().min(channels);
-            match kinds[li] {
-                Some(b) => eval(b, surface.as_ref(), &mut values[..comps]),
-                None => values[..comps].fill(0.0),
+            let out = &mut values[..comps];
+            out.fill(0.0);
+            let mut covered = surface.is_some();
+            match &kinds[li] {
+                LayerSource::Builtin(b) => eval(*b, surface.as_ref(), out),
+                LayerSource::Ci | LayerSource::Aov(_) => {
+                    if let Some(p) = &path {
+                        let c = match &kinds[li] {
+                            LayerSource::Ci => match layer_groups[li] {
+                                Some(g) => p.groups[g],
+                                None => p.radiance,
+                            },
+                            LayerSource::Aov(name) => p
+                                .aovs
+                                .iter()
+                                .find(|(n, _)| n == name)
+                                .map_or(glam::Vec3::ZERO, |a| a.1),
+                            _ => unreachable!(),
+                        };
+                        put_color(out, c);
+                        covered = p.alpha > 0.0;
+                    }
+                }
+                LayerSource::Attribute(name) => {
+                    if let (Some(h), Some(sc)) = (&hit, scene) {
+                        self.attribute_at(sc, h, name, out);
+                    }
+                }
+                LayerSource::Unknown => {}
             }
             if l.with_alpha && channels > comps {
-                values[comps] = if surface.is_some() { 1.0 } else { 0.0 };
+                values[comps] = match (&kinds[li], &path) {
+                    (LayerSource::Ci | LayerSource::Aov(_), Some(p)) => p.alpha,
+                    _ => {
+                        if covered {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                    }
+                };
             }
             put(li, values);
+        }
+    }
+
+    /// Attribute `name` of what a camera ray hit (a primitive variable interpolated at the
+    /// hit, else the instance's resolved attribute), as up to three floats.
+    fn attribute_at(
+        &self,
+        sc: &crate::trace::ShadingScene<'_>,
+        h: &crate::accel::Hit,
+        name: &str,
+        out: &mut [f32],
+    ) {
+        use nodal_shadevm::vm::{AttrDest, Services, ShaderGlobals};
+        let Some(inst) = sc
+            .instances
+            .get(h.instance as usize)
+            .and_then(Option::as_ref)
+        else {
+            return;
+        };
+        let services = crate::shading::HitServices {
+            prepared: Some(&inst.prepared),
+            bary: crate::shading::Barycentric {
+                triangle: h.triangle as usize,
+                u: h.u,
+                v: h.v,
+                ..Default::default()
+            },
+            attributes: Some(&inst.attributes),
+            camera_to_world: sc.camera_to_world,
+            textures: sc.textures,
+            log: sc.log,
+        };
+        let mut v = [0.0f32; 3];
+        let n = out.len().min(3);
+        let found = services.get_attribute(
+            &ShaderGlobals::default(),
+            None,
+            name,
+            None,
+            AttrDest::Float {
+                base: nodal_shadevm::oso::BaseType::Color,
+                value: &mut v[..n.max(1)],
+                dx: None,
+                dy: None,
+            },
+        );
+        if found {
+            out[..n].copy_from_slice(&v[..n]);
         }
     }
 
@@ -532,12 +816,14 @@ impl Renderer {
         total: u64,
         progress: Option<&(dyn Fn(u64, u64) + Sync)>,
         control: &FrameControl,
+        frame: &FrameShading<'_>,
     ) -> Result<u64, String> {
         let ViewSetup {
             name,
             camera,
             screen,
             layers,
+            lightsets,
             drivers,
         } = view;
         let specs = layers.iter().map(|l| l.film_spec()).collect();
@@ -554,14 +840,40 @@ impl Renderer {
                 .open(&desc)
                 .map_err(|e| format!("{name}: outputdriver \"{}\": {e:?}", d.handle))?;
         }
-        let kinds: Vec<Option<Builtin>> = layers
-            .iter()
-            .map(|l| {
-                matches!(l.variable_source, VariableSource::Builtin)
-                    .then(|| Builtin::parse(&l.variable_name))
-                    .flatten()
-            })
-            .collect();
+        let kinds: Vec<LayerSource> = layers.iter().map(LayerSource::of).collect();
+        let (groups, layer_groups) = if frame.on {
+            super::shading::light_groups(
+                &lightsets,
+                &self.shade_instances,
+                &self.lights.envs,
+                &mut |w| {
+                    crate::shading::ShaderLog::log(
+                        frame.log,
+                        nodal_shadevm::vm::MessageKind::Warning,
+                        &w,
+                    )
+                },
+            )
+        } else {
+            (
+                crate::trace::LightGroups::default(),
+                vec![None; layers.len()],
+            )
+        };
+        let shading = frame.on.then(|| crate::trace::ShadingScene {
+            groups: &groups,
+            accel: &self.scene,
+            instances: &self.shade_instances,
+            lights: &self.lights,
+            settings: frame.settings,
+            textures: &self.textures,
+            camera_to_world: camera.camera_to_world().as_mat4(),
+            log: frame.log,
+        });
+        let thread = || TraceThread {
+            th: crate::trace::ThreadShading::default(),
+            bsdf: crate::bsdf::Bsdf::default(),
+        };
         let buckets = screen.buckets(options.bucket_size, options.bucket_order);
         let rays = AtomicU64::new(0);
         let errors = Mutex::new(Vec::new());
@@ -619,6 +931,7 @@ impl Renderer {
                         .map(|l| vec![0.0; rect.area() as usize * l.channel_count()])
                         .collect();
                     let mut values = Vec::new();
+                    let mut tt = thread();
                     let d = divider as i32;
                     let mut by = rect.y0.div_euclid(d) * d;
                     while by < rect.y1 {
@@ -629,18 +942,36 @@ impl Renderer {
                                 f64::from(c(bx, rect.x0, rect.x1)) + 0.5,
                                 f64::from(c(by, rect.y0, rect.y1)) + 0.5,
                             );
-                            self.sample(&camera, raster, &layers, &kinds, &mut values, |li, v| {
-                                let ch = v.len();
-                                for y in by.max(rect.y0)..(by + d).min(rect.y1) {
-                                    for x in bx.max(rect.x0)..(bx + d).min(rect.x1) {
-                                        let i = ((y - rect.y0) * rect.width() as i32
-                                            + (x - rect.x0))
-                                            as usize
-                                            * ch;
-                                        img[li][i..i + ch].copy_from_slice(v);
+                            let id = SampleId {
+                                x: bx,
+                                y: by,
+                                index: 0,
+                                seed,
+                            };
+                            let sh = shading
+                                .as_ref()
+                                .map(|sc| (sc, &mut tt, id, frame.discarded));
+                            self.sample(
+                                &camera,
+                                raster,
+                                &layers,
+                                &kinds,
+                                &layer_groups,
+                                sh,
+                                &mut values,
+                                |li, v| {
+                                    let ch = v.len();
+                                    for y in by.max(rect.y0)..(by + d).min(rect.y1) {
+                                        for x in bx.max(rect.x0)..(bx + d).min(rect.x1) {
+                                            let i = ((y - rect.y0) * rect.width() as i32
+                                                + (x - rect.x0))
+                                                as usize
+                                                * ch;
+                                            img[li][i..i + ch].copy_from_slice(v);
+                                        }
                                     }
-                                }
-                            });
+                                },
+                            );
                             rays.fetch_add(1, Ordering::Relaxed);
                             bx += d;
                         }
@@ -663,13 +994,30 @@ impl Renderer {
                         Err(_) => return,
                     };
                     let mut values = Vec::new();
+                    let mut tt = thread();
                     let mut n = 0u64;
                     for (x, y) in tile.sample_region().pixels() {
                         for i in first..first + count {
                             let raster = pixel_sample(x, y, i, seed);
-                            self.sample(&camera, raster, &layers, &kinds, &mut values, |li, v| {
-                                tile.splat(li, raster, v)
-                            });
+                            let id = SampleId {
+                                x,
+                                y,
+                                index: i,
+                                seed,
+                            };
+                            let sh = shading
+                                .as_ref()
+                                .map(|sc| (sc, &mut tt, id, frame.discarded));
+                            self.sample(
+                                &camera,
+                                raster,
+                                &layers,
+                                &kinds,
+                                &layer_groups,
+                                sh,
+                                &mut values,
+                                |li, v| tile.splat(li, raster, v),
+                            );
                             n += 1;
                         }
                     }

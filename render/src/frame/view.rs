@@ -27,6 +27,8 @@ pub struct ViewSetup {
     pub camera: Camera,
     pub screen: Screen,
     pub layers: Vec<OutputLayer>,
+    /// Per layer: the handles of its `lightset` (empty: every light).
+    pub lightsets: Vec<Vec<String>>,
     pub drivers: Vec<DriverSetup>,
 }
 
@@ -123,6 +125,7 @@ pub fn setup(
     let camera = Camera::new(projection, clipping, view.world.at(shutter), screen.clone())
         .map_err(|e| format!("{name}: {e}"))?;
     let mut layers = Vec::new();
+    let mut lightsets = Vec::new();
     let mut drivers: Vec<(String, Box<dyn OutputDriver>, Vec<usize>)> = Vec::new();
     for l in &view.layers {
         let (layer, warnings) = OutputLayer::decode(&layer_params(&l.layer.attributes));
@@ -138,6 +141,7 @@ pub fn setup(
         }
         let index = layers.len();
         layers.push(layer);
+        lightsets.push(l.lightset.iter().map(|h| h.lossy().into_owned()).collect());
         for d in &l.drivers {
             let handle = d.handle.lossy().into_owned();
             if let Some(entry) = drivers.iter_mut().find(|(h, _, _)| *h == handle) {
@@ -183,6 +187,7 @@ pub fn setup(
         camera,
         screen,
         layers,
+        lightsets,
         drivers,
     })
 }

@@ -1,0 +1,101 @@
+//! Light transport: a unidirectional path tracer over the flattened OSL closures.
+//!
+//! At every vertex a path adds the emission it sees (weighted by multiple importance
+//! sampling against the light sampling that could have found the same light), samples one
+//! light (next-event estimation, MIS-weighted against BSDF sampling), then samples the
+//! BSDF to continue. NSI's `maximumraydepth.*` bound the scattering events of each kind:
+//! a vertex reached past a limit still shows emission (it is the BSDF-sampling half of
+//! the previous vertex's direct lighting) but scatters no further. Russian roulette after
+//! `roulette_depth` bounces divides by its survival probability, so the estimate stays
+//! unbiased. Non-finite samples are discarded and counted, never splatted.
+//!
+//! - [`lights`]: emissive triangles and environments, their sampling and pdfs.
+//! - [`shade`]: OSL globals at a hit and running the material.
+//! - [`path`]: the path loop.
+//! - [`settings`]: `.global` depths, lengths, samples, the indirect clamp.
+//! - [`rng`]: per-sample random streams.
+
+pub mod lights;
+pub mod path;
+pub mod rng;
+pub mod settings;
+pub mod shade;
+
+use std::sync::Arc;
+
+use glam::{DMat3, DMat4, Mat4};
+use nodal_engine::resolve::ResolvedSet;
+use nodal_shadevm::texture::TextureSystem;
+use nodal_shadevm::vm::ShaderGroup;
+
+use crate::accel::Scene;
+use crate::frame::geometry::Prepared;
+use crate::shading::ShaderLog;
+
+pub use lights::{EnvLight, LightSet, LightSource};
+pub use path::{PathResult, trace_path};
+pub use settings::TraceSettings;
+pub use shade::{PointDiffs, ThreadShading};
+
+/// What the path tracer needs of one instance.
+#[derive(Clone)]
+pub struct ShadeInstance {
+    pub prepared: Arc<Prepared>,
+    pub transform: DMat4,
+    pub normal: DMat3,
+    pub material: Arc<ShaderGroup>,
+    pub attributes: Arc<ResolvedSet>,
+    /// `nodal_shadevm::vm::ray` bits of the ray types that see it (`visibility.*`).
+    pub visibility: u32,
+    /// Camera rays see it as a holdout (`matte`).
+    pub matte: bool,
+    /// World-space surface area (`surfacearea()`).
+    pub area: f32,
+    /// Its material can emit: it is a light.
+    pub emissive: bool,
+    /// Handles from `.root` to the geometry, for light sets.
+    pub path: Arc<[nodal_nsi::NsiStr]>,
+}
+
+/// Light groups: the distinct `lightset`s of a view's layers. Bit `g` of a light's mask says
+/// it belongs to group `g`; a path credits each contribution to the groups of its light.
+pub const MAX_GROUPS: usize = 8;
+
+#[derive(Clone, Debug, Default)]
+pub struct LightGroups {
+    /// By instance slot.
+    pub instances: Vec<u8>,
+    /// By environment index.
+    pub envs: Vec<u8>,
+}
+
+impl LightGroups {
+    pub fn mask(&self, source: LightSource) -> u8 {
+        match source {
+            LightSource::Instance(i) => self.instances.get(i as usize).copied().unwrap_or(0),
+            LightSource::Env(i) => self.envs.get(i).copied().unwrap_or(0),
+        }
+    }
+}
+
+/// The scene as the path tracer sees it during one frame.
+pub struct ShadingScene<'a> {
+    pub groups: &'a LightGroups,
+    pub accel: &'a Scene,
+    /// By instance slot (the accel's instance ids).
+    pub instances: &'a [Option<ShadeInstance>],
+    pub lights: &'a LightSet,
+    pub settings: TraceSettings,
+    pub textures: &'a Arc<TextureSystem>,
+    pub camera_to_world: Mat4,
+    pub log: &'a dyn ShaderLog,
+}
+
+impl ShadingScene<'_> {
+    pub fn visible(&self, instance: u32, raytype: u32) -> bool {
+        self.instances
+            .get(instance as usize)
+            .and_then(Option::as_ref)
+            .is_some_and(|i| i.visibility & raytype != 0)
+    }
+}
