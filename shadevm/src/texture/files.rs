@@ -53,13 +53,20 @@ impl FileTable {
     }
 
     /// The file's info, loading it on first use. When this call did the load, the decoded
-    /// pyramid comes back too, so the caller can use it without a second decode.
-    pub fn get(&self, path: &str) -> (Result<Arc<FileInfo>, TextureError>, Option<Pyramid>) {
+    /// pyramid comes back too, so the caller can use it without a second decode; `publish`
+    /// sees it first, before any thread waiting for the same file is released, so that the
+    /// waiters find its levels cached instead of decoding the file again.
+    pub fn get(
+        &self,
+        path: &str,
+        publish: impl FnOnce(&FileInfo, &Pyramid),
+    ) -> (Result<Arc<FileInfo>, TextureError>, Option<Pyramid>) {
         let slot = self.slot(path);
         let mut fresh = None;
         let result = slot
             .get_or_init(|| {
                 let (info, pyramid) = self.load(path)?;
+                publish(&info, &pyramid);
                 fresh = Some(pyramid);
                 Ok(Arc::new(info))
             })

@@ -136,7 +136,9 @@ impl TextureSystem {
     /// Level 0 of a file at full resolution, for building importance-sampling tables (e.g. of
     /// a lat-long environment). Goes through the cache like any lookup.
     pub fn image(&self, path: &str) -> Result<Arc<ImageLevel>, TextureError> {
-        let (info, mut fresh) = self.files.get(path);
+        let (info, mut fresh) = self
+            .files
+            .get(path, |info, pyramid| self.publish(info, pyramid));
         let info = info?;
         self.level(path, &info, 0, &mut fresh)
     }
@@ -168,7 +170,9 @@ impl TextureSystem {
                 format!("{n} channels requested, at most {MAX_LOOKUP_CHANNELS} supported"),
             ));
         }
-        let (info, mut fresh) = self.files.get(path);
+        let (info, mut fresh) = self
+            .files
+            .get(path, |info, pyramid| self.publish(info, pyramid));
         let info = match info {
             Ok(info) => info,
             Err(e) => return missing(opt, out, alpha, e),
@@ -222,6 +226,13 @@ impl TextureSystem {
             *a = buf[nout];
         }
         Ok(())
+    }
+
+    /// Caches the levels of a file just decoded, as far as they fit without evicting.
+    fn publish(&self, info: &FileInfo, pyramid: &Pyramid) {
+        for (i, level) in pyramid.iter().enumerate() {
+            self.cache.insert((info.id, i), level.clone(), false);
+        }
     }
 
     /// Level `l` of a file: from the cache, else from the pyramid this lookup already
