@@ -133,6 +133,9 @@ pub struct FrameReport {
     pub camera_rays: u64,
     /// The frame was stopped before it finished.
     pub stopped: bool,
+    /// Shader networks compiled for this frame (new or changed) and reused from earlier
+    /// frames; zero when no layer shades.
+    pub shaders: crate::shading::ShaderStats,
 }
 
 /// A context's renderer. It never touches the ECS world: it reads snapshots.
@@ -436,9 +439,9 @@ impl Renderer {
         report: &dyn Report,
         log: &FrameLog,
         settings: &crate::trace::TraceSettings,
-    ) {
+    ) -> crate::shading::ShaderStats {
         let mut said = Vec::new();
-        self.shaders.update(&snap.networks, &mut |m| said.push(m));
+        let stats = self.shaders.update(&snap.networks, &mut |m| said.push(m));
         for m in said {
             self.say(report, Level::Warning, Code::RENDER_SETUP, m);
         }
@@ -484,6 +487,7 @@ impl Renderer {
             log,
         };
         self.lights = crate::trace::LightSet::build(&scene, envs, &mut th);
+        stats
     }
 
     /// Renders every view of `snap` into its drivers. `progress(done, total)` is called as
@@ -593,7 +597,7 @@ impl Renderer {
         let log = FrameLog::default();
         let settings = crate::trace::TraceSettings::decode(&snap.global);
         if shades {
-            self.prepare_shading(snap, report, &log, &settings);
+            out.shaders = self.prepare_shading(snap, report, &log, &settings);
         }
         let discarded = AtomicU64::new(0);
         let done = AtomicU64::new(0);

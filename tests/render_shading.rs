@@ -1,0 +1,355 @@
+//! Shading in renders: materials per shader network (recompiled only when their network
+//! changes), the default material, light sets, AOVs and attribute layers. Scenes are
+//! planes under a uniform environment, where the radiance of a diffuse plane facing the
+//! sky is exactly its albedo (single bounce; the plane sees nothing but sky), so values are
+//! checked against numbers, not against earlier renders.
+
+use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
+use nodal_engine::Engine;
+use nodal_nsi::ascii::read_stream;
+use nodal_nsi::diagnostic::Collect;
+use nodal_nsi::{Diagnostic, Level};
+use nodal_render::frame::{FrameReport, Renderer};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+struct Session {
+    engine: Engine,
+    renderer: Renderer,
+    report: Arc<Collect>,
+}
+
+impl Session {
+    fn new(nsi: &str) -> Session {
+        let report = Arc::new(Collect::default());
+        let mut s = Session {
+            engine: Engine::new(report.clone()),
+            renderer: Renderer::new(),
+            report,
+        };
+        s.apply(nsi);
+        s
+    }
+
+    fn apply(&mut self, nsi: &str) {
+        read_stream(nsi.as_bytes(), "<test>", &mut self.engine, &*self.report);
+    }
+
+    fn frame(&mut self) -> FrameReport {
+        self.engine.synchronize();
+        let snapshot = self.engine.snapshot();
+        self.renderer.render(&snapshot, &*self.report, None)
+    }
+
+    fn problems(&self) -> Vec<Diagnostic> {
+        self.report
+            .take()
+            .into_iter()
+            .filter(|d| d.level >= Level::Warning)
+            .collect()
+    }
+}
+
+fn out_path(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("nodal-render-shading-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    let _ = std::fs::remove_file(&p);
+    p
+}
+
+/// Every channel of every layer of an EXR: (layer name, channel name) → pixels.
+fn read(path: &PathBuf) -> Vec<(String, String, Vec<f32>, usize)> {
+    let img = read_all_flat_layers_from_file(path).unwrap();
+    let mut out = Vec::new();
+    for l in &img.layer_data {
+        let w = l.size.width();
+        let lname = l
+            .attributes
+            .layer_name
+            .as_ref()
+            .map(|t| t.to_string())
+            .unwrap_or_default();
+        for c in &l.channel_data.list {
+            let v: Vec<f32> = match &c.sample_data {
+                FlatSamples::F32(v) => v.clone(),
+                FlatSamples::F16(v) => v.iter().map(|h| h.to_f32()).collect(),
+                FlatSamples::U32(v) => v.iter().map(|&u| u as f32).collect(),
+            };
+            out.push((lname.clone(), c.name.to_string(), v, w));
+        }
+    }
+    out
+}
+
+fn channel<'a>(img: &'a [(String, String, Vec<f32>, usize)], name: &str) -> &'a [f32] {
+    &img.iter()
+        .find(|(l, c, _, _)| format!("{l}.{c}").ends_with(name) || c == name)
+        .unwrap_or_else(|| {
+            panic!(
+                "no channel {name} in {:?}",
+                img.iter()
+                    .map(|(l, c, _, _)| format!("{l}.{c}"))
+                    .collect::<Vec<_>>()
+            )
+        })
+        .2
+}
+
+/// Mean over the columns `x0..x1` of the rows the planes cover, away from their edges
+/// (the pixel filter blends edge pixels with the sky).
+fn mean_columns(v: &[f32], w: usize, x0: usize, x1: usize) -> f32 {
+    let mut s = 0.0f64;
+    let mut n = 0;
+    for (i, x) in v.iter().enumerate() {
+        if (x0..x1).contains(&(i % w)) && ROWS.contains(&(i / w)) {
+            s += f64::from(*x);
+            n += 1;
+        }
+    }
+    (s / n as f64) as f32
+}
+
+/// Two 1×1 planes side by side at z = −3, facing the camera, each under its own material,
+/// in a uniform white dome; an orthographic camera frames x ∈ [−1.5, 1.5].
+fn planes(left: &str, right: &str, layers: &str, path: &PathBuf) -> String {
+    format!(
+        r#"
+SetAttribute ".global" "maximumraydepth.diffuse" "int" 1 8
+Create "L" "mesh"
+SetAttribute "L" "nvertices" "int" 1 4 "P" "point" 4 [ -1.4 -0.5 -3  -0.1 -0.5 -3  -0.1 0.5 -3  -1.4 0.5 -3 ]
+  "st" "float[2]" 4 [ 0 0 1 0 1 1 0 1 ]
+Connect "L" "" ".root" "objects"
+Create "R" "mesh"
+SetAttribute "R" "nvertices" "int" 1 4 "P" "point" 4 [ 0.1 -0.5 -3  1.4 -0.5 -3  1.4 0.5 -3  0.1 0.5 -3 ]
+Connect "R" "" ".root" "objects"
+Create "aL" "attributes"
+Connect "aL" "" "L" "geometryattributes"
+Create "aR" "attributes"
+Connect "aR" "" "R" "geometryattributes"
+{left}
+{right}
+Create "env" "environment"
+Connect "env" "" ".root" "objects"
+Create "envattr" "attributes"
+Connect "envattr" "" "env" "geometryattributes"
+Create "sky" "shader"
+SetAttribute "sky" "shaderfilename" "string" 1 "environmentlight"
+Connect "sky" "" "envattr" "surfaceshader"
+Create "cam" "orthographiccamera"
+Connect "cam" "" ".root" "objects"
+Create "scr" "screen"
+SetAttribute "scr" "resolution" "int[2]" 1 [ 24 24 ] "oversampling" "int" 1 256
+  "screenwindow" "double[4]" 1 [ -1.5 -1.5 1.5 1.5 ]
+Connect "scr" "" "cam" "screens"
+Create "drv" "outputdriver"
+SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{}"
+{layers}
+"#,
+        path.display()
+    )
+}
+
+fn layer(handle: &str, source: &str, variable: &str) -> String {
+    format!(
+        r#"Create "{handle}" "outputlayer"
+SetAttribute "{handle}" "variablename" "string" 1 "{variable}" "variablesource" "string" 1 "{source}" "scalarformat" "string" 1 "float" "layertype" "string" 1 "color" "layername" "string" 1 "{handle}"
+Connect "{handle}" "" "scr" "outputlayers"
+Connect "drv" "" "{handle}" "outputdrivers""#
+    )
+}
+
+fn lambert(handle: &str, attrs: &str, kd: f32) -> String {
+    format!(
+        r#"Create "{handle}" "shader"
+SetAttribute "{handle}" "shaderfilename" "string" 1 "lambert" "Kd" "float" 1 {kd}
+Connect "{handle}" "" "{attrs}" "surfaceshader""#
+    )
+}
+
+// Pixels well inside the left plane (x ∈ [−1.4, −0.1], y ∈ [−0.5, 0.5]) and the right
+// one, 0.125 units per pixel.
+const LEFT: (usize, usize) = (3, 9);
+const RIGHT: (usize, usize) = (15, 21);
+const ROWS: std::ops::Range<usize> = 9..15;
+
+/// A diffuse plane under a dome of radiance 1 shows its albedo; 6 × 6 pixels × 256
+/// samples, cosine-sampled against a uniform sky: the mean is within 1%.
+fn assert_albedo(v: &[f32], cols: (usize, usize), albedo: f32) {
+    let m = mean_columns(v, 24, cols.0, cols.1);
+    assert!(
+        (m - albedo).abs() < 0.01 * albedo.max(0.1),
+        "mean {m}, albedo {albedo}"
+    );
+}
+
+#[test]
+fn only_the_changed_network_is_recompiled() {
+    let path = out_path("recompile.exr");
+    let nsi = planes(
+        &lambert("matL", "aL", 0.25),
+        &lambert("matR", "aR", 0.75),
+        &layer("ci", "shader", "Ci"),
+        &path,
+    );
+    let mut s = Session::new(&nsi);
+    let f = s.frame();
+    assert!(s.problems().is_empty());
+    // Three networks: the two materials and the sky's.
+    assert_eq!((f.shaders.compiled, f.shaders.reused), (3, 0));
+    let img = read(&path);
+    let r = channel(&img, "ci.R");
+    assert_albedo(r, LEFT, 0.25);
+    assert_albedo(r, RIGHT, 0.75);
+
+    s.apply(r#"SetAttribute "matL" "Kd" "float" 1 0.5"#);
+    let f = s.frame();
+    assert_eq!((f.shaders.compiled, f.shaders.reused), (1, 2));
+    assert_eq!((f.blas_built, f.blas_refit), (0, 0));
+    let img = read(&path);
+    let r = channel(&img, "ci.R");
+    assert_albedo(r, LEFT, 0.5);
+    assert_albedo(r, RIGHT, 0.75);
+
+    // Deleting the parameter restores the shader's default (Kd = 0.8).
+    s.apply(r#"DeleteAttribute "matR" "Kd""#);
+    let f = s.frame();
+    assert_eq!((f.shaders.compiled, f.shaders.reused), (1, 2));
+    assert_albedo(channel(&read(&path), "ci.R"), RIGHT, 0.8);
+
+    // A frame with no edit compiles nothing.
+    let f = s.frame();
+    assert_eq!((f.shaders.compiled, f.shaders.reused), (0, 3));
+}
+
+#[test]
+fn a_broken_network_is_reported_once_and_shades_with_the_default_material() {
+    let path = out_path("broken.exr");
+    let broken = r#"Create "bad" "shader"
+SetAttribute "bad" "shaderfilename" "string" 1 "no/such/shader"
+Connect "bad" "" "aL" "surfaceshader""#;
+    let nsi = planes(broken, "", &layer("ci", "shader", "Ci"), &path);
+    let mut s = Session::new(&nsi);
+    let f = s.frame();
+    assert_eq!(f.shaders.failed, 1);
+    let problems = s.problems();
+    assert_eq!(problems.len(), 1, "{problems:#?}");
+    assert!(
+        problems[0].message.contains("\"bad\"") && problems[0].message.contains("no/such/shader"),
+        "{}",
+        problems[0].message
+    );
+    // The default material (defaultsurface: diffuse 0.8) on both planes.
+    let img = read(&path);
+    let r = channel(&img, "ci.R");
+    assert_albedo(r, LEFT, 0.8);
+    assert_albedo(r, RIGHT, 0.8);
+    // Reported once, not every frame.
+    s.frame();
+    assert!(s.problems().is_empty());
+}
+
+#[test]
+fn aovs_and_attribute_layers() {
+    let path = out_path("aov.exr");
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/shading");
+    let left = format!(
+        r#"Create "aov" "shader"
+SetAttribute "aov" "shaderfilename" "string" 1 "{dir}/aovsurface.oso"
+Connect "aov" "" "aL" "surfaceshader""#
+    );
+    let layers = [
+        layer("ci", "shader", "Ci"),
+        layer("albedo", "shader", "albedo"),
+        layer("st", "attribute", "st"),
+    ]
+    .join("\n");
+    let nsi = planes(&left, &lambert("matR", "aR", 0.5), &layers, &path);
+    let mut s = Session::new(&nsi);
+    s.frame();
+    assert!(s.problems().is_empty());
+    let img = read(&path);
+    // The AOV is the albedo exactly, at every sample of the left plane; the right one has none.
+    for (c, want) in [("R", 0.25), ("G", 0.5), ("B", 0.75)] {
+        let v = channel(&img, &format!("albedo.{c}"));
+        assert!((mean_columns(v, 24, LEFT.0, LEFT.1) - want).abs() < 1e-5);
+        assert_eq!(mean_columns(v, 24, RIGHT.0, RIGHT.1), 0.0);
+        assert_albedo(channel(&img, &format!("ci.{c}")), LEFT, want);
+    }
+    // st across the left plane: s goes 0 → 1 over x ∈ [−1.4, −0.1].
+    let st = channel(&img, "st.R");
+    for x in LEFT.0..LEFT.1 {
+        let px = -1.5 + (x as f32 + 0.5) * 3.0 / 24.0;
+        let want = (px + 1.4) / 1.3;
+        let got = st[12 * 24 + x];
+        assert!((got - want).abs() < 0.02, "x {x}: {got} vs {want}");
+    }
+}
+
+#[test]
+fn light_set_layers_add_up_to_the_full_image() {
+    let path = out_path("lightsets.exr");
+    // Two directional lights (environments of angle 0) at 0° and 60° from the planes'
+    // normal (+Z), of irradiance 1 and 2: a lambert plane of albedo ρ shows ρ·E·cosθ/π.
+    let lights = r#"
+Create "sunA" "environment"
+SetAttribute "sunA" "angle" "double" 1 0
+Connect "sunA" "" ".root" "objects"
+Create "aA" "attributes"
+Connect "aA" "" "sunA" "geometryattributes"
+Create "shA" "shader"
+SetAttribute "shA" "shaderfilename" "string" 1 "environmentlight" "intensity" "float" 1 1
+Connect "shA" "" "aA" "surfaceshader"
+Create "tilt" "transform"
+SetAttribute "tilt" "transformationmatrix" "doublematrix" 1 [ 1 0 0 0  0 0.5 0.8660254037844386 0  0 -0.8660254037844386 0.5 0  0 0 0 1 ]
+Connect "tilt" "" ".root" "objects"
+Create "sunB" "environment"
+SetAttribute "sunB" "angle" "double" 1 0
+Connect "sunB" "" "tilt" "objects"
+Create "aB" "attributes"
+Connect "aB" "" "sunB" "geometryattributes"
+Create "shB" "shader"
+SetAttribute "shB" "shaderfilename" "string" 1 "environmentlight" "intensity" "float" 1 2
+Connect "shB" "" "aB" "surfaceshader"
+"#;
+    let layers = [
+        layer("ci", "shader", "Ci"),
+        layer("onlyA", "shader", "Ci"),
+        layer("onlyB", "shader", "Ci"),
+        r#"Connect "sunA" "" "onlyA" "lightset"
+Connect "tilt" "" "onlyB" "lightset""#
+            .to_string(),
+    ]
+    .join("\n");
+    let nsi = planes(
+        &lambert("matL", "aL", 0.5),
+        &lambert("matR", "aR", 0.5),
+        &format!("{lights}\n{layers}"),
+        &path,
+    )
+    .replace(r#"Connect "env" "" ".root" "objects""#, "");
+    let mut s = Session::new(&nsi);
+    s.frame();
+    assert!(s.problems().is_empty(), "{:#?}", s.problems());
+    let img = read(&path);
+    let (all, a, b) = (
+        channel(&img, "ci.G"),
+        channel(&img, "onlyA.G"),
+        channel(&img, "onlyB.G"),
+    );
+    // Each sample credits its light's groups from the same path: the sum is exact.
+    for i in 0..all.len() {
+        assert!(
+            (a[i] + b[i] - all[i]).abs() <= 1e-5 * all[i].max(1.0),
+            "pixel {i}"
+        );
+    }
+    let pi = std::f32::consts::PI;
+    // One light sampled per shade, each with probability 1/2: the per-pixel means converge
+    // to the analytic values; 36 pixels × 256 samples gives well under 2%.
+    let (ea, eb) = (0.5 * 1.0 / pi, 0.5 * 2.0 * 0.5 / pi);
+    let ma = mean_columns(a, 24, LEFT.0, LEFT.1);
+    let mb = mean_columns(b, 24, LEFT.0, LEFT.1);
+    assert!((ma - ea).abs() < 0.02 * ea, "A: {ma} vs {ea}");
+    assert!((mb - eb).abs() < 0.02 * eb, "B: {mb} vs {eb}");
+}
