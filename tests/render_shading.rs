@@ -10,7 +10,7 @@ use nodal_nsi::ascii::read_stream;
 use nodal_nsi::diagnostic::Collect;
 use nodal_nsi::{Diagnostic, Level};
 use nodal_render::frame::{FrameReport, Renderer};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 struct Session {
@@ -59,7 +59,7 @@ fn out_path(name: &str) -> PathBuf {
 }
 
 /// Every channel of every layer of an EXR: (layer name, channel name) → pixels.
-fn read(path: &PathBuf) -> Vec<(String, String, Vec<f32>, usize)> {
+fn read(path: &Path) -> Vec<(String, String, Vec<f32>, usize)> {
     let img = read_all_flat_layers_from_file(path).unwrap();
     let mut out = Vec::new();
     for l in &img.layer_data {
@@ -112,7 +112,7 @@ fn mean_columns(v: &[f32], w: usize, x0: usize, x1: usize) -> f32 {
 
 /// Two 1×1 planes side by side at z = −3, facing the camera, each under its own material,
 /// in a uniform white dome; an orthographic camera frames x ∈ [−1.5, 1.5].
-fn planes(left: &str, right: &str, layers: &str, path: &PathBuf) -> String {
+fn planes(left: &str, right: &str, layers: &str, path: &Path) -> String {
     format!(
         r#"
 SetAttribute ".global" "maximumraydepth.diffuse" "int" 1 8
