@@ -200,13 +200,12 @@ fn closed_emissive_diffuse_box_converges_to_e_over_one_minus_a() {
                 ".root",
                 &Mesh::cuboid(DVec3::splat(-1.0), DVec3::splat(1.0), true),
             )
-            // Inside a convex box no wall hides another: SHADOWLESS is exact here.
             .material_with(
                 "box",
                 "m",
                 &shader,
                 &format!("\"Kd\" \"float\" 1 {a} \"Ke\" \"float\" 1 {e}"),
-                SHADOWLESS,
+                "",
             )
             .camera(
                 DMat4::from_rotation_y(0.3) * DMat4::from_rotation_x(0.2),
@@ -259,17 +258,10 @@ fn disk_scene(
         res,
         spp,
         extra,
-        SHADOWLESS,
+        "",
         path,
     )
 }
-
-/// Attributes of an area light that keep it out of shadow rays: the workaround for the
-/// known bug (see [`area_light_shadow_rays_are_not_blocked_by_their_own_light`]) that a
-/// next-event shadow ray toward an emissive triangle is blocked by that light itself. It
-/// changes nothing physically in these scenes, where every light is flat or convex and
-/// no light stands between another light and a receiver.
-const SHADOWLESS: &str = "\"visibility.shadow\" \"int\" 1 0";
 
 /// [`disk_scene`] with `light_attrs` on the light's attributes node.
 #[allow(clippy::too_many_arguments)]
@@ -573,7 +565,7 @@ fn estimator_scene(sampling: &str, spp: u32, frame: f64, path: &std::path::Path)
         "light_m",
         &test_shader("radiance_emitter"),
         "\"L\" \"float\" 1 3",
-        SHADOWLESS,
+        "",
     )
     .camera(translate(0.0, 0.0, 0.8), ESTIMATOR_FOV, 24, spp, path);
     s
@@ -637,19 +629,12 @@ fn estimators_agree_and_converge_at_one_over_sqrt_spp() {
     }
 }
 
-/// KNOWN BUG (reported, not fixed here): a next-event shadow ray toward an emissive
-/// triangle is blocked by that light itself, so light sampling finds no area light and
-/// MIS keeps only the BSDF half of direct lighting. In `render/src/trace/path.rs` the
-/// shadow ray starts at `hit.spawn_origin(wi)` (offset from the surface toward the light)
-/// but its `tmax` is `ls.dist·(1 − 10⁻⁶)`, the distance measured from `hit.p_world`: the
-/// light's triangle lies at about `ls.dist − offset·cos`, inside the interval. Minimal
-/// scene: a Lambertian floor (albedo 0.5) under a unit disk of radiance 1 at height 1,
-/// camera at 0.9 looking down; the centre should be ρL·sin²θ = 0.25, and renders
-/// 0.00000 with `nodal.sampling "light"`, 0.063 with MIS, 0.25 (correct) with "bsdf",
-/// and 0.247 with the light given `visibility.shadow 0`.
-///
-/// The BSDF-only render is asserted (it is right); the light-only and MIS comparisons
-/// are measured and printed but left out of the assertions until the bug is fixed.
+/// Regression: a next-event shadow ray toward an emissive triangle must not be blocked by
+/// that light itself (it was, when the ray's end was measured from the hit point rather
+/// than from its offset origin: light sampling then found no area light). A Lambertian
+/// floor (albedo 0.5) under a unit disk of radiance 1 at height 1, camera at 0.9 looking
+/// down; every strategy must give ρL·sin²θ = 0.25 at the centre (it rendered 0.00000
+/// with `nodal.sampling "light"` and 0.063 with MIS).
 #[test]
 fn area_light_shadow_rays_are_not_blocked_by_their_own_light() {
     let (h, rho, res) = (1.0, 0.5, 16usize);
@@ -679,12 +664,8 @@ fn area_light_shadow_rays_are_not_blocked_by_their_own_light() {
             "{what}: mean {m:.5} vs {want:.5} ({:+.2} %), σ {se:.2e}",
             100.0 * (m / want - 1.0)
         );
-        if sampling == "bsdf" {
-            assert!(4.0 * se <= 0.02 * want, "{what}: σ {se}");
-            assert!((m / want - 1.0).abs() <= 0.02, "{what}: {m} vs {want}");
-        }
-        // KNOWN FAILURE (shadow rays blocked by their own area light): for "light" and
-        // "mis", `(m / want - 1.0).abs() <= 0.02` fails (m = 0 and 0.25·want); not asserted.
+        assert!(4.0 * se <= 0.02 * want, "{what}: σ {se}");
+        assert!((m / want - 1.0).abs() <= 0.02, "{what}: {m} vs {want}");
     }
 }
 

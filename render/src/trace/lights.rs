@@ -91,6 +91,8 @@ pub enum LightSource {
 pub struct LightSample {
     pub source: LightSource,
     pub wi: Vec3,
+    /// The sampled point on a light; `None` for environments.
+    pub point: Option<DVec3>,
     /// Distance to the light point (infinite for environments).
     pub dist: f64,
     /// Radiance arriving along `wi` (for a directional light: irradiance), before the
@@ -299,6 +301,7 @@ impl LightSet {
             let le = th.shade_environment(scene, &e.group, e.axis, ray::SHADOW);
             return Some(LightSample {
                 source: LightSource::Env(index),
+                point: None,
                 wi: e.axis,
                 dist: f64::INFINITY,
                 le,
@@ -312,6 +315,7 @@ impl LightSet {
         let le = th.shade_environment(scene, &e.group, wi, ray::SHADOW);
         Some(LightSample {
             source: LightSource::Env(index),
+            point: None,
             wi,
             dist: f64::INFINITY,
             le,
@@ -365,6 +369,7 @@ impl LightSet {
             (f64::from(self.triangle_probability(i)) / t.area * dist * dist / cos) as f32 * select;
         Some(LightSample {
             source: LightSource::Instance(t.instance),
+            point: Some(p),
             wi,
             dist,
             le: th.light_flat.emission,

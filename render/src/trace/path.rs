@@ -83,6 +83,32 @@ fn ray_bits(kind: SampleKind) -> u32 {
     }
 }
 
+/// The shadow ray of a light sample: from the spawned origin (off the surface toward the
+/// light) to just short of the light point. The margin covers the f32 error of hitting
+/// the light's own triangle: 32 ulps of its coordinates plus 10⁻⁵ of the distance.
+fn shadow_ray(hit: &Hit, ls: &super::lights::LightSample) -> Ray {
+    let o = hit.spawn_origin(ls.wi.as_dvec3());
+    match ls.point {
+        Some(p) => {
+            let d = p - o;
+            let len = d.length();
+            let margin = len * 1e-5 + p.abs().max_element() * 4e-6;
+            Ray {
+                origin: o,
+                dir: d / len.max(f64::MIN_POSITIVE),
+                tmin: 0.0,
+                tmax: (len - margin).max(0.0),
+            }
+        }
+        None => Ray {
+            origin: o,
+            dir: ls.wi.as_dvec3(),
+            tmin: 0.0,
+            tmax: f64::INFINITY,
+        },
+    }
+}
+
 /// Where the camera ray's neighbours meet the hit's tangent plane.
 fn camera_diffs(cr: &CameraRay, hit: &Hit) -> Option<PointDiffs> {
     let n = hit.ng_world;
@@ -241,17 +267,7 @@ pub fn trace_path(
                 if f == Vec3::ZERO {
                     continue;
                 }
-                let o = hit.spawn_origin(ls.wi.as_dvec3());
-                let shadow = Ray {
-                    origin: o,
-                    dir: ls.wi.as_dvec3(),
-                    tmin: 0.0,
-                    tmax: if ls.dist.is_finite() {
-                        ls.dist * (1.0 - 1e-6)
-                    } else {
-                        f64::INFINITY
-                    },
-                };
+                let shadow = shadow_ray(&hit, &ls);
                 if scene
                     .accel
                     .occluded_filtered(&shadow, |id| scene.visible(id, ray::SHADOW))
