@@ -353,3 +353,76 @@ Connect "tilt" "" "onlyB" "lightset""#
     assert!((ma - ea).abs() < 0.02 * ea, "A: {ma} vs {ea}");
     assert!((mb - eb).abs() < 0.02 * eb, "B: {mb} vs {eb}");
 }
+
+/// Writes a lat-long EXR of `w`×`h` whose rows above `cap` are `bright` and the rest 1.
+fn sky_texture(path: &Path, w: usize, h: usize, cap: usize, bright: f32) {
+    use exr::prelude::*;
+    let v = move |_x: usize, y: usize| if y < cap { bright } else { 1.0 };
+    let channels =
+        SpecificChannels::rgb(move |p: Vec2<usize>| (v(p.0, p.1), v(p.0, p.1), v(p.0, p.1)));
+    Image::from_channels((w, h), channels)
+        .write()
+        .to_file(path)
+        .unwrap();
+}
+
+#[test]
+fn an_hdr_sky_is_importance_sampled_to_the_analytic_irradiance() {
+    // A lat-long sky of radiance 100 in a polar cap of θ0 = 11.25° around +Y (the top 4 of
+    // 64 rows) and 1 elsewhere, over a lambert plane (ρ = 0.5) facing +Y, seen from above:
+    // Lo = ρ (100 sin²θ0 + cos²θ0). The cap carries 80% of the irradiance from 0.8% of
+    // the sky; a uniform dome sample would rarely find it.
+    let tex = out_path("sky.exr");
+    sky_texture(&tex, 128, 64, 4, 100.0);
+    let path = out_path("hdr.exr");
+    let nsi = format!(
+        r#"
+Create "floor" "mesh"
+SetAttribute "floor" "nvertices" "int" 1 4 "P" "point" 4 [ -1 0 -1  -1 0 1  1 0 1  1 0 -1 ]
+Connect "floor" "" ".root" "objects"
+Create "fa" "attributes"
+Connect "fa" "" "floor" "geometryattributes"
+Create "mat" "shader"
+SetAttribute "mat" "shaderfilename" "string" 1 "lambert" "Kd" "float" 1 0.5
+Connect "mat" "" "fa" "surfaceshader"
+Create "env" "environment"
+Connect "env" "" ".root" "objects"
+Create "ea" "attributes"
+SetAttribute "ea" "visibility.camera" "int" 1 0
+Connect "ea" "" "env" "geometryattributes"
+Create "sky" "shader"
+SetAttribute "sky" "shaderfilename" "string" 1 "environmentlight" "texturename" "string" 1 "{}"
+Connect "sky" "" "ea" "surfaceshader"
+Create "cx" "transform"
+SetAttribute "cx" "transformationmatrix" "doublematrix" 1 [ 1 0 0 0  0 0 -1 0  0 1 0 0  0 3 0 1 ]
+Connect "cx" "" ".root" "objects"
+Create "cam" "orthographiccamera"
+Connect "cam" "" "cx" "objects"
+Create "scr" "screen"
+SetAttribute "scr" "resolution" "int[2]" 1 [ 8 8 ] "oversampling" "int" 1 64 "screenwindow" "double[4]" 1 [ -0.5 -0.5 0.5 0.5 ]
+Connect "scr" "" "cam" "screens"
+Create "drv" "outputdriver"
+SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{}"
+{}
+"#,
+        tex.display(),
+        path.display(),
+        layer("ci", "shader", "Ci").replace("\"scr\"", "\"scr\"")
+    );
+    let mut s = Session::new(&nsi);
+    s.frame();
+    assert!(s.problems().is_empty(), "{:#?}", s.problems());
+    let img = read(&path);
+    let v = channel(&img, "ci.G");
+    let th = 11.25f32.to_radians();
+    let want = 0.5 * (100.0 * th.sin().powi(2) + th.cos().powi(2));
+    let mean = v.iter().sum::<f32>() / v.len() as f32;
+    // 64 pixels × 64 samples, the cap sampled by the map: within 2% (the texture's
+    // bilinear rows at the cap's edge shift the exact value by well under 1%).
+    assert!((mean - want).abs() < 0.02 * want, "{mean} vs {want}");
+    // The per-pixel spread is small too: importance sampling, not luck. Drawing light
+    // directions uniformly, 80% of the value would come from 1% of the samples: a relative
+    // σ near 8 per sample, 100% per pixel of 64 samples. From the map it is about 8%.
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / v.len() as f32;
+    assert!(var.sqrt() < 0.15 * want, "σ {} of {want}", var.sqrt());
+}

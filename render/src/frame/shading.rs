@@ -125,6 +125,7 @@ pub fn environments(
             camera_visible: visible(&inst.attributes, "visibility.camera"),
             instance_id: inst.id,
             path: inst.path.clone(),
+            map: None,
         });
     }
     out

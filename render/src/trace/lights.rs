@@ -56,6 +56,8 @@ pub struct EnvLight {
     pub instance_id: u32,
     /// Handles from `.root` to the environment, for light sets.
     pub path: std::sync::Arc<[nodal_nsi::NsiStr]>,
+    /// Its radiance tabulated for importance sampling (built with the light set).
+    pub map: Option<std::sync::Arc<super::envmap::EnvMap>>,
 }
 
 impl EnvLight {
@@ -133,6 +135,17 @@ impl LightSet {
         envs: Vec<EnvLight>,
         th: &mut ThreadShading,
     ) -> LightSet {
+        let mut envs = envs;
+        for e in &mut envs {
+            if !e.is_delta() && e.map.is_none() {
+                let (t, b) = frame(e.axis);
+                let group = e.group.clone();
+                let map = super::envmap::EnvMap::build([t, b, e.axis], e.cos_half, |d| {
+                    lum(th.shade_environment(scene, &group, d, ray::SHADOW))
+                });
+                e.map = Some(std::sync::Arc::new(map));
+            }
+        }
         let mut set = LightSet {
             envs,
             first: vec![u32::MAX; scene.instances.len()],
@@ -253,7 +266,7 @@ impl LightSet {
             .envs
             .iter()
             .filter(|e| e.contains(d))
-            .map(|e| 1.0 / e.solid_angle)
+            .map(|e| e.map.as_ref().map_or(1.0 / e.solid_angle, |m| m.pdf(d)))
             .sum();
         sum / self.sources().max(1) as f32
     }
@@ -309,9 +322,14 @@ impl LightSet {
                 delta: true,
             });
         }
-        let (t, b) = frame(e.axis);
-        let l = uniform_cone([u[1], u[2]], e.cos_half);
-        let wi = (t * l.x + b * l.y + e.axis * l.z).normalize_or_zero();
+        let wi = match &e.map {
+            Some(m) => m.sample([u[1], u[2]]).0,
+            None => {
+                let (t, b) = frame(e.axis);
+                let l = uniform_cone([u[1], u[2]], e.cos_half);
+                (t * l.x + b * l.y + e.axis * l.z).normalize_or_zero()
+            }
+        };
         let le = th.shade_environment(scene, &e.group, wi, ray::SHADOW);
         Some(LightSample {
             source: LightSource::Env(index),

@@ -10,11 +10,13 @@
 //! unbiased. Non-finite samples are discarded and counted, never splatted.
 //!
 //! - [`lights`]: emissive triangles and environments, their sampling and pdfs.
+//! - [`envmap`]: importance maps of environments, tabulated from their shaders.
 //! - [`shade`]: OSL globals at a hit and running the material.
 //! - [`path`]: the path loop.
 //! - [`settings`]: `.global` depths, lengths, samples, the indirect clamp.
 //! - [`rng`]: per-sample random streams.
 
+pub mod envmap;
 pub mod lights;
 pub mod path;
 pub mod rng;
