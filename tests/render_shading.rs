@@ -407,7 +407,7 @@ SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{}"
 "#,
         tex.display(),
         path.display(),
-        layer("ci", "shader", "Ci").replace("\"scr\"", "\"scr\"")
+        layer("ci", "shader", "Ci")
     );
     let mut s = Session::new(&nsi);
     s.frame();
