@@ -426,3 +426,29 @@ SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{}"
     let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / v.len() as f32;
     assert!(var.sqrt() < 0.15 * want, "σ {} of {want}", var.sqrt());
 }
+
+#[test]
+fn regularemission_zero_turns_an_emitter_off() {
+    let path = out_path("regular.exr");
+    // The library emitter: radiance power / (π · area); the left plane is 1.3 × 1.
+    let left = r#"Create "em" "shader"
+SetAttribute "em" "shaderfilename" "string" 1 "emitter" "power" "float" 1 4.0841
+Connect "em" "" "aL" "surfaceshader""#;
+    let nsi = planes(
+        left,
+        &lambert("matR", "aR", 0.5),
+        &layer("ci", "shader", "Ci"),
+        &path,
+    );
+    let mut s = Session::new(&nsi);
+    s.frame();
+    let img = read(&path);
+    let want = 4.0841 / (std::f32::consts::PI * 1.3);
+    let m = mean_columns(channel(&img, "ci.R"), 24, LEFT.0, LEFT.1);
+    assert!((m - want).abs() < 1e-3 * want, "{m} vs {want}");
+    s.apply(r#"SetAttribute "aL" "regularemission" "int" 1 0"#);
+    s.frame();
+    let img = read(&path);
+    assert_eq!(mean_columns(channel(&img, "ci.R"), 24, LEFT.0, LEFT.1), 0.0);
+    assert!(s.problems().is_empty());
+}

@@ -161,7 +161,10 @@ pub fn shade_instance(
     material: Arc<nodal_shadevm::vm::ShaderGroup>,
 ) -> ShadeInstance {
     let attrs = &record.attributes;
-    let emissive = may_emit(&material);
+    // `regularemission 0` turns an object's (non-quantized) emission off.
+    let regular =
+        effective(attrs, "regularemission", &[]).is_none_or(|w| super::renderer::truthy(&w.value));
+    let emissive = regular && may_emit(&material);
     ShadeInstance {
         prepared: info.0.clone(),
         transform: info.1,

@@ -53,7 +53,8 @@ pub struct ShadeInstance {
     pub matte: bool,
     /// World-space surface area (`surfacearea()`).
     pub area: f32,
-    /// Its material can emit: it is a light.
+    /// Its material can emit and `regularemission` is not 0: it is a light, and its
+    /// emission shows to rays that hit it.
     pub emissive: bool,
     /// Handles from `.root` to the geometry, for light sets.
     pub path: Arc<[nodal_nsi::NsiStr]>,

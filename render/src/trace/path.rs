@@ -195,7 +195,7 @@ pub fn trace_path(
         let diffs = if first { camera_diffs(cr, &hit) } else { None };
         let sp = th.shade(scene, &inst.material, &hit, dir, diffs, raytype, false);
         let flat = &th.flat;
-        if flat.emission != Vec3::ZERO {
+        if inst.emissive && flat.emission != Vec3::ZERO {
             let w = prev_pdf.map_or(1.0, |p| {
                 let pl = scene.lights.triangle_pdf(
                     hit.instance,
