@@ -452,3 +452,64 @@ Connect "em" "" "aL" "surfaceshader""#;
     assert_eq!(mean_columns(channel(&img, "ci.R"), 24, LEFT.0, LEFT.1), 0.0);
     assert!(s.problems().is_empty());
 }
+
+#[test]
+fn shaders_see_camera_spaces_and_connected_nodes_as_spaces() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/shading");
+    let probe = |space: &str, offset: [f32; 3], connect: bool| {
+        let path = out_path(&format!("space-{space}.exr"));
+        let mut left = format!(
+            r#"Create "sp" "shader"
+SetAttribute "sp" "shaderfilename" "string" 1 "{dir}/spaceprobe.oso" "spacename" "string" 1 "{space}" "offset" "vector" 1 [ {} {} {} ]
+Connect "sp" "" "aL" "surfaceshader"
+Create "probe" "transform"
+SetAttribute "probe" "transformationmatrix" "doublematrix" 1 [ 1 0 0 0  0 1 0 0  0 0 1 0  -10 -20 -30 1 ]
+Connect "probe" "" ".root" "objects""#,
+            offset[0], offset[1], offset[2]
+        );
+        if connect {
+            // A node connected to a string parameter passes its handle: the space.
+            left.push_str("\nConnect \"probe\" \"\" \"sp\" \"spacename\"");
+        }
+        let nsi = planes(
+            &left,
+            &lambert("matR", "aR", 0.5),
+            &layer("ci", "shader", "Ci"),
+            &path,
+        );
+        let mut s = Session::new(&nsi);
+        s.frame();
+        let problems = s.problems();
+        assert!(problems.is_empty(), "{space}: {problems:#?}");
+        read(&path)
+    };
+    // Pixel (x, 12) of the 24² orthographic view of [−1.5, 1.5]²: world point
+    // (−1.5 + (x + 0.5)·0.125, −0.0625, −3).
+    let at = |x: usize| (-1.5 + (x as f32 + 0.5) * 0.125, -0.0625f32);
+    let close = |got: f32, want: f32, what: &str| {
+        // The pixel filter averages a linear ramp symmetrically: exact up to noise-free
+        // rounding.
+        assert!(
+            (got - want).abs() < 2e-3 * want.abs().max(1.0),
+            "{what}: {got} vs {want}"
+        );
+    };
+    // The node "probe" (translated by (−10, −20, −30)): common → probe adds (10, 20, 30).
+    let img = probe("", [0.0, 0.0, 0.0], true);
+    for x in LEFT.0..LEFT.1 {
+        let (px, py) = at(x);
+        let i = 12 * 24 + x;
+        close(channel(&img, "ci.R")[i], px + 10.0, "probe x");
+        close(channel(&img, "ci.G")[i], py + 20.0, "probe y");
+        close(channel(&img, "ci.B")[i], -3.0 + 30.0, "probe z");
+    }
+    // Camera space (the camera sits at the origin looking down −Z): the point itself.
+    let img = probe("camera", [10.0, 10.0, 10.0], false);
+    let i = 12 * 24 + 5;
+    close(channel(&img, "ci.R")[i], at(5).0 + 10.0, "camera x");
+    close(channel(&img, "ci.B")[i], -3.0 + 10.0, "camera z");
+    // Raster space: x in pixels, across the 24-pixel image.
+    let img = probe("raster", [0.0, 0.0, 0.0], false);
+    close(channel(&img, "ci.R")[i], 5.5, "raster x");
+    close(channel(&img, "ci.G")[i], 12.5 - 0.0, "raster y");
+}

@@ -36,11 +36,14 @@ pub struct ShaderLink {
 
 /// A non-shader node connected to a shader parameter: the parameter receives the node's
 /// handle (a string), so shaders can name other objects (e.g. as a transform space).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug)]
 pub struct HandleParam {
     pub node: usize,
     pub attr: NsiStr,
     pub handle: NsiStr,
+    /// The world matrix of the connected node (its first path from `.root`), so a shader
+    /// can use the handle as a space; `None` when it is not under `.root`.
+    pub world: Option<Arc<crate::xform::Motion>>,
 }
 
 #[derive(Clone, Debug)]
@@ -132,6 +135,12 @@ impl Engine {
                         node: to,
                         attr: l.conn.to_attr.clone(),
                         handle: self.handle_of(l.from),
+                        world: self
+                            .paths
+                            .paths_of(l.from)
+                            .into_iter()
+                            .min()
+                            .map(|p| self.paths.nodes[p].world.clone()),
                     }),
                 }
             }

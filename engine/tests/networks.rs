@@ -2,7 +2,7 @@
 //! revisions that move only for the networks an edit touched.
 
 use nodal_engine::Engine;
-use nodal_engine::networks::{HandleParam, ShaderLink, slot_shader};
+use nodal_engine::networks::{ShaderLink, slot_shader};
 use nodal_nsi::ascii::read_stream;
 use nodal_nsi::diagnostic::Collect;
 use std::sync::Arc;
@@ -57,11 +57,7 @@ fn networks_list_upstream_shaders_first_with_their_links() {
     );
     let snap = e.snapshot();
     assert_eq!(snap.networks.len(), 2);
-    let mat = snap
-        .networks
-        .iter()
-        .find(|n| n.root == "mat")
-        .unwrap();
+    let mat = snap.networks.iter().find(|n| n.root == "mat").unwrap();
     let names: Vec<String> = mat.nodes.iter().map(|n| n.handle.to_string()).collect();
     assert_eq!(names, ["noise", "check", "mat"]);
     assert_eq!(
@@ -87,14 +83,14 @@ fn networks_list_upstream_shaders_first_with_their_links() {
             },
         ]
     );
+    assert_eq!(mat.handles.len(), 1);
+    let h = &mat.handles[0];
     assert_eq!(
-        mat.handles,
-        [HandleParam {
-            node: 2,
-            attr: "spacename".into(),
-            handle: "cam".into()
-        }]
+        (h.node, h.attr.to_string(), h.handle.to_string()),
+        (2, "spacename".into(), "cam".into())
     );
+    // The handle's node is under .root: its world matrix travels with it, for spaces.
+    assert!(h.world.is_some());
     assert!(mat.nodes[0].attributes.get("octaves").is_some());
     // Instances find their network by key.
     let inst = snap
@@ -115,11 +111,7 @@ fn an_edit_moves_only_the_revision_of_its_network() {
     feed(&mut e, &c, SCENE);
     let before = e.snapshot();
     let rev = |s: &nodal_engine::RenderSnapshot, root: &str| {
-        s.networks
-            .iter()
-            .find(|n| n.root == root)
-            .unwrap()
-            .revision
+        s.networks.iter().find(|n| n.root == root).unwrap().revision
     };
     // An upstream parameter of "mat"'s network.
     let report = feed(&mut e, &c, r#"SetAttribute "noise" "octaves" "int" 1 6"#);

@@ -338,3 +338,51 @@ fn extreme_inputs_never_produce_nan_rays() {
         assert!((r.direction.length() - 1.0).abs() < 1e-12, "{r:?}");
     }
 }
+
+/// OSL's camera spaces agree with the camera's own raster mapping: a world point taken
+/// to raster space through `space_to_world("raster")` lands where `world_to_raster` puts
+/// it; NDC is raster over the resolution; screen z runs 0 → 1 from near to far.
+#[test]
+fn osl_camera_spaces_match_the_raster_mapping() {
+    let place = DMat4::from_translation(DVec3::new(1.0, 2.0, 3.0)) * DMat4::from_rotation_y(0.4);
+    for projection in [
+        Projection::Perspective { fov_degrees: 50.0 },
+        Projection::Orthographic,
+    ] {
+        let cam = Camera::new(
+            projection,
+            ClippingRange {
+                near: 0.5,
+                far: 40.0,
+            },
+            place,
+            screen(320, 200),
+        )
+        .unwrap();
+        let project = |space: &str, p: DVec3| {
+            let m = cam.space_to_world(space).unwrap().inverse();
+            let h = m * p.extend(1.0);
+            h.truncate() / h.w
+        };
+        for local in [DVec3::new(0.3, -0.2, -5.0), DVec3::new(-1.0, 0.7, -12.0)] {
+            let p = place.transform_point3(local);
+            let r = project("raster", p);
+            let want = cam.world_to_raster(p).unwrap();
+            assert!(
+                (r.truncate() - want).length() < 1e-9,
+                "{projection:?}: {r} vs {want}"
+            );
+            let ndc = project("NDC", p);
+            assert!((ndc.truncate() - want / DVec2::new(320.0, 200.0)).length() < 1e-12);
+            assert!((project("camera", p) - local).length() < 1e-12);
+        }
+        for (depth, z) in [(0.5, 0.0), (40.0, 1.0)] {
+            let p = place.transform_point3(DVec3::new(0.0, 0.0, -depth));
+            assert!(
+                (project("screen", p).z - z).abs() < 1e-12,
+                "{projection:?} depth {depth}"
+            );
+        }
+        assert!(cam.space_to_world("nosuchspace").is_none());
+    }
+}

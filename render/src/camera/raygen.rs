@@ -137,6 +137,48 @@ impl Camera {
         -self.world_to_camera.transform_point3(world).z
     }
 
+    /// The matrix from a camera space of OSL's to world: "camera", "screen" (the
+    /// projection: x, y divided by depth for a perspective camera, z from 0 at the near
+    /// clipping plane to 1 at the far one), "NDC" (the screen window as [0, 1]², y down)
+    /// or "raster" (pixels). Column-vector form; points need the homogeneous divide.
+    pub fn space_to_world(&self, space: &str) -> Option<DMat4> {
+        let (n, f) = (self.clipping.near, self.clipping.far.min(1e30));
+        let range = (f - n).max(f64::MIN_POSITIVE);
+        let camera_to_screen = match self.projection {
+            Projection::Perspective { .. } => DMat4::from_cols(
+                glam::DVec4::new(1.0 / self.scale, 0.0, 0.0, 0.0),
+                glam::DVec4::new(0.0, 1.0 / self.scale, 0.0, 0.0),
+                glam::DVec4::new(0.0, 0.0, -f / range, -1.0),
+                glam::DVec4::new(0.0, 0.0, -f * n / range, 0.0),
+            ),
+            Projection::Orthographic => DMat4::from_cols(
+                glam::DVec4::X,
+                glam::DVec4::Y,
+                glam::DVec4::new(0.0, 0.0, -1.0 / range, 0.0),
+                glam::DVec4::new(0.0, 0.0, -n / range, 1.0),
+            ),
+        };
+        let w = self.screen.screen_window;
+        let (sw, sh) = (w.right - w.left, w.top - w.bottom);
+        let screen_to_ndc = DMat4::from_cols(
+            glam::DVec4::new(1.0 / sw, 0.0, 0.0, 0.0),
+            glam::DVec4::new(0.0, -1.0 / sh, 0.0, 0.0),
+            glam::DVec4::Z,
+            glam::DVec4::new(-w.left / sw, w.top / sh, 0.0, 1.0),
+        );
+        let [xres, yres] = self.screen.resolution;
+        let ndc_to_raster = DMat4::from_scale(DVec3::new(xres as f64, yres as f64, 1.0));
+        let to_camera = match space {
+            "camera" => DMat4::IDENTITY,
+            "screen" => camera_to_screen.inverse(),
+            "NDC" => (screen_to_ndc * camera_to_screen).inverse(),
+            "raster" => (ndc_to_raster * screen_to_ndc * camera_to_screen).inverse(),
+            _ => return None,
+        };
+        let m = self.camera_to_world * to_camera;
+        m.is_finite().then_some(m)
+    }
+
     /// Raster position of a world point, `None` behind a perspective camera's eye plane.
     pub fn world_to_raster(&self, world: DVec3) -> Option<DVec2> {
         let p = self.world_to_camera.transform_point3(world);

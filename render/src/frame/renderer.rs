@@ -155,6 +155,8 @@ pub struct Renderer {
     /// The path tracer's view of the instances and lights, rebuilt by frames that shade.
     shade_instances: Vec<Option<crate::trace::ShadeInstance>>,
     lights: crate::trace::LightSet,
+    /// Spaces of the nodes connected to shader parameters (the camera's are per view).
+    spaces: crate::shading::Spaces,
 }
 
 impl Default for Renderer {
@@ -200,6 +202,7 @@ impl Renderer {
             textures: Arc::new(nodal_shadevm::texture::TextureSystem::new(250 << 20)),
             shade_instances: Vec::new(),
             lights: crate::trace::LightSet::default(),
+            spaces: crate::shading::Spaces::default(),
         }
     }
 
@@ -437,7 +440,6 @@ impl Renderer {
         &mut self,
         snap: &RenderSnapshot,
         report: &dyn Report,
-        log: &FrameLog,
         settings: &crate::trace::TraceSettings,
     ) -> crate::shading::ShaderStats {
         let mut said = Vec::new();
@@ -469,6 +471,12 @@ impl Renderer {
             }));
         }
         self.shade_instances = table;
+        self.spaces.nodes = snap
+            .networks
+            .iter()
+            .flat_map(|n| &n.handles)
+            .filter_map(|h| Some((h.handle.to_string(), h.world.as_ref()?.at(0.0).as_mat4())))
+            .collect();
         let shaders = &self.shaders;
         let envs = super::shading::environments(snap, &mut |key| {
             key.and_then(|k| shaders.group(k)).cloned()
@@ -483,8 +491,10 @@ impl Renderer {
             lights: &empty,
             settings: *settings,
             textures: &self.textures,
-            camera_to_world: glam::Mat4::IDENTITY,
-            log,
+            spaces: &self.spaces,
+            // Estimating light power runs emitters outside any view (no camera spaces);
+            // what they say then is said again, properly, when the frame shades them.
+            log: &crate::shading::services::Silent,
         };
         self.lights = crate::trace::LightSet::build(&scene, envs, &mut th);
         stats
@@ -597,7 +607,7 @@ impl Renderer {
         let log = FrameLog::default();
         let settings = crate::trace::TraceSettings::decode(&snap.global);
         if shades {
-            out.shaders = self.prepare_shading(snap, report, &log, &settings);
+            out.shaders = self.prepare_shading(snap, report, &settings);
         }
         let discarded = AtomicU64::new(0);
         let done = AtomicU64::new(0);
@@ -786,7 +796,7 @@ impl Renderer {
                 ..Default::default()
             },
             attributes: Some(&inst.attributes),
-            camera_to_world: sc.camera_to_world,
+            spaces: sc.spaces,
             textures: sc.textures,
             log: sc.log,
         };
@@ -845,6 +855,11 @@ impl Renderer {
                 .map_err(|e| format!("{name}: outputdriver \"{}\": {e:?}", d.handle))?;
         }
         let kinds: Vec<LayerSource> = layers.iter().map(LayerSource::of).collect();
+        let mut spaces = self.spaces.clone();
+        spaces.camera = ["camera", "screen", "NDC", "raster"]
+            .into_iter()
+            .filter_map(|n| Some((n, camera.space_to_world(n)?.as_mat4())))
+            .collect();
         let (groups, layer_groups) = if frame.on {
             super::shading::light_groups(
                 &lightsets,
@@ -871,7 +886,7 @@ impl Renderer {
             lights: &self.lights,
             settings: frame.settings,
             textures: &self.textures,
-            camera_to_world: camera.camera_to_world().as_mat4(),
+            spaces: &spaces,
             log: frame.log,
         });
         let thread = || TraceThread {

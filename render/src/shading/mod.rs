@@ -6,4 +6,4 @@ pub mod params;
 pub mod services;
 
 pub use cache::{ShaderCache, ShaderStats};
-pub use services::{Barycentric, HitServices, ShaderLog};
+pub use services::{Barycentric, HitServices, ShaderLog, Spaces};

@@ -24,17 +24,43 @@ pub struct Barycentric {
     pub dvdy: f32,
 }
 
+/// The named spaces a renderer knows beyond the globals' own (common, world, object,
+/// shader): the view's camera spaces, and the nodes connected to shader parameters.
+#[derive(Clone, Debug, Default)]
+pub struct Spaces {
+    /// "camera", "screen", "NDC", "raster" → world.
+    pub camera: Vec<(&'static str, Mat4)>,
+    /// Node handles → world.
+    pub nodes: std::collections::HashMap<String, Mat4>,
+}
+
+impl Spaces {
+    pub fn get(&self, name: &str) -> Option<Mat4> {
+        self.camera
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, m)| *m)
+            .or_else(|| self.nodes.get(name).copied())
+    }
+}
+
 /// Where shader messages go; `printf` output is kept in order per thread by the caller.
 pub trait ShaderLog: Sync {
     fn log(&self, kind: MessageKind, text: &str);
+}
+
+/// A log that drops everything.
+pub struct Silent;
+
+impl ShaderLog for Silent {
+    fn log(&self, _kind: MessageKind, _text: &str) {}
 }
 
 pub struct HitServices<'a> {
     pub prepared: Option<&'a Prepared>,
     pub bary: Barycentric,
     pub attributes: Option<&'a ResolvedSet>,
-    /// camera → world, for the "camera" space.
-    pub camera_to_world: Mat4,
+    pub spaces: &'a Spaces,
     pub textures: &'a Arc<TextureSystem>,
     pub log: &'a dyn ShaderLog,
 }
@@ -155,10 +181,7 @@ fn fill(dst: &mut [f32], v: &[f32]) {
 
 impl Services for HitServices<'_> {
     fn get_matrix(&self, _sg: &ShaderGlobals, space: &str) -> Option<Mat4> {
-        match space {
-            "camera" => Some(self.camera_to_world),
-            _ => None,
-        }
+        self.spaces.get(space)
     }
 
     fn get_attribute(

@@ -25,7 +25,7 @@ pub mod shade;
 
 use std::sync::Arc;
 
-use glam::{DMat3, DMat4, Mat4};
+use glam::{DMat3, DMat4};
 use nodal_engine::resolve::ResolvedSet;
 use nodal_shadevm::texture::TextureSystem;
 use nodal_shadevm::vm::ShaderGroup;
@@ -90,7 +90,7 @@ pub struct ShadingScene<'a> {
     pub lights: &'a LightSet,
     pub settings: TraceSettings,
     pub textures: &'a Arc<TextureSystem>,
-    pub camera_to_world: Mat4,
+    pub spaces: &'a crate::shading::Spaces,
     pub log: &'a dyn ShaderLog,
 }
 

@@ -155,7 +155,7 @@ impl ThreadShading {
             prepared: inst.map(|i| &*i.prepared),
             bary,
             attributes: inst.map(|i| &*i.attributes),
-            camera_to_world: scene.camera_to_world,
+            spaces: scene.spaces,
             textures: scene.textures,
             log: scene.log,
         };
@@ -194,7 +194,7 @@ impl ThreadShading {
             prepared: None,
             bary: Barycentric::default(),
             attributes: None,
-            camera_to_world: scene.camera_to_world,
+            spaces: scene.spaces,
             textures: scene.textures,
             log: scene.log,
         };
