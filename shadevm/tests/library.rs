@@ -16,7 +16,6 @@ use std::path::{Path, PathBuf};
 
 use nodal_shadevm::oso::{self, BaseType, Opcode, OsoFile, ShaderType, SymKind, Values};
 
-
 /// The closures the library may use (the renderer's registry for it).
 const CLOSURES: &[&str] = &[
     "emission",
