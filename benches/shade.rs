@@ -272,7 +272,7 @@ fn network() -> ShaderGroup {
         dst_layer: dl.into(),
         dst_param: dp.into(),
     };
-    let group = ShaderGroup::build(
+    let group = ShaderGroup::build_pruned(
         &layers,
         &[
             conn("noise", "Fout", "material", "specular_roughness"),

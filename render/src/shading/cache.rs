@@ -194,7 +194,7 @@ impl ShaderCache {
                 dst_param: l.to_attr.to_string(),
             })
             .collect();
-        let group = ShaderGroup::build(&layers, &connections, self.registry.clone())
+        let group = ShaderGroup::build_pruned(&layers, &connections, self.registry.clone())
             .map_err(|e| e.to_string())?;
         warnings.extend(group.warnings().iter().cloned());
         Ok((group, warnings))

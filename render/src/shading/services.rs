@@ -80,38 +80,37 @@ impl HitServices<'_> {
         }?;
         let view = pv.view(&p.mesh)?;
         let n = pv.components();
-        let b = self.bary;
-        let at = |u: f32, v: f32| -> Option<Vec<f32>> {
-            let mut out = vec![0.0; n];
-            view.eval(&p.mesh, b.triangle, u, v, &mut out)
-                .then_some(out)
-        };
-        let value = at(b.u, b.v)?;
-        let pick = |v: &[f32]| -> Vec<f32> {
-            match index {
-                Some(i) => v.get(i).map(|x| vec![*x]).unwrap_or_default(),
-                None => v.to_vec(),
-            }
-        };
-        let val = pick(&value);
-        if val.is_empty() {
+        if n > MAX_COMPONENTS {
             return Some(false);
         }
-        fill(dst, &val);
-        // Linear interpolation: the derivative is the change over the barycentric step.
-        if let Some(dx) = dx {
-            let s = at(b.u + b.dudx, b.v + b.dvdx)
-                .map(|v| pick(&v))
-                .unwrap_or_else(|| val.clone());
-            let d: Vec<f32> = s.iter().zip(&val).map(|(a, b)| a - b).collect();
-            fill(dx, &d);
+        let b = self.bary;
+        // Values at the hit and one barycentric step away in x and y, on the stack: this
+        // runs for every `getattribute` of every shade.
+        let at = |u: f32, v: f32, out: &mut [f32; MAX_COMPONENTS]| {
+            view.eval(&p.mesh, b.triangle, u, v, &mut out[..n])
+        };
+        let (lo, hi) = match index {
+            Some(i) if i < n => (i, i + 1),
+            Some(_) => return Some(false),
+            None => (0, n),
+        };
+        let mut value = [0.0f32; MAX_COMPONENTS];
+        if !at(b.u, b.v, &mut value) {
+            return None;
         }
-        if let Some(dy) = dy {
-            let s = at(b.u + b.dudy, b.v + b.dvdy)
-                .map(|v| pick(&v))
-                .unwrap_or_else(|| val.clone());
-            let d: Vec<f32> = s.iter().zip(&val).map(|(a, b)| a - b).collect();
-            fill(dy, &d);
+        let val = &value[lo..hi];
+        fill(dst, val);
+        // Linear interpolation: the derivative is the change over the barycentric step.
+        for (d, (du, dv)) in [(dx, (b.dudx, b.dvdx)), (dy, (b.dudy, b.dvdy))] {
+            let Some(d) = d else { continue };
+            let mut step = [0.0f32; MAX_COMPONENTS];
+            let mut diff = [0.0f32; MAX_COMPONENTS];
+            if at(b.u + du, b.v + dv, &mut step) {
+                for k in lo..hi {
+                    diff[k - lo] = step[k] - value[k];
+                }
+            }
+            fill(d, &diff[..hi - lo]);
         }
         Some(true)
     }
@@ -167,6 +166,9 @@ impl HitServices<'_> {
         }
     }
 }
+
+/// Floats per primvar value that a shader can read (a matrix is 16; arrays of up to 4).
+const MAX_COMPONENTS: usize = 64;
 
 /// Copies `v` into `dst`; a single value fills every component (a float for a color).
 fn fill(dst: &mut [f32], v: &[f32]) {

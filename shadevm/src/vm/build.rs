@@ -122,7 +122,19 @@ impl ShaderGroup {
         connections: &[ConnectionSpec],
         registry: Arc<ClosureRegistry>,
     ) -> Result<ShaderGroup, GroupError> {
-        Builder::new(layers, connections, registry)?.build()
+        Builder::new(layers, connections, registry)?.build(false)
+    }
+
+    /// [`build`](Self::build) for a renderer: a layer that feeds others computes only what
+    /// its connected outputs need (its other outputs are left at their defaults, so they
+    /// must not be read back). The entry layer and layers nothing is connected from run in
+    /// full.
+    pub fn build_pruned(
+        layers: &[LayerSpec],
+        connections: &[ConnectionSpec],
+        registry: Arc<ClosureRegistry>,
+    ) -> Result<ShaderGroup, GroupError> {
+        Builder::new(layers, connections, registry)?.build(true)
     }
 
     /// A single-layer group.
@@ -261,7 +273,7 @@ impl<'a> Builder<'a> {
         Ok((sym, id.index(), index))
     }
 
-    fn build(self) -> Result<ShaderGroup, GroupError> {
+    fn build(self, prune: bool) -> Result<ShaderGroup, GroupError> {
         let n = self.specs.len();
         let mut regs = Regs::default();
         let mut strings = StringTable::default();
@@ -397,6 +409,16 @@ impl<'a> Builder<'a> {
                 &self.registry,
                 &mut warnings,
             );
+            let feeds: Vec<u32> = self
+                .conns
+                .iter()
+                .zip(&ends)
+                .filter(|((s, ..), _)| *s as usize == l)
+                .map(|(_, ((_, si, _), _))| *si as u32)
+                .collect();
+            if prune && l + 1 < n && !feeds.is_empty() {
+                low.live = Some(super::prune::live_ops(file, &feeds));
+            }
             for (id, sym) in file.params() {
                 let has_value = spec.values.iter().any(|(k, _)| *k == sym.name);
                 if has_value || connected[l].contains_key(&id.0) || sym.ty.is_struct() {

@@ -36,6 +36,8 @@ pub struct Lowerer<'a> {
     pub connection_state: &'a HashMap<u32, i32>,
     pub registry: &'a ClosureRegistry,
     pub warnings: &'a mut Vec<String>,
+    /// Ops to lower (`None`: all); see `prune`.
+    pub live: Option<Vec<bool>>,
     labels: Vec<Option<u32>>,
     patches: Vec<(usize, Label)>,
     loops: Vec<(Label, Label)>,
@@ -74,6 +76,7 @@ impl<'a> Lowerer<'a> {
             connection_state,
             registry,
             warnings,
+            live: None,
             labels: Vec::new(),
             patches: Vec::new(),
             loops: Vec::new(),
@@ -167,7 +170,12 @@ impl<'a> Lowerer<'a> {
 
     fn node(&mut self, n: &Node) -> Result<(), GroupError> {
         match n {
-            Node::Op(pc) => self.op(*pc),
+            Node::Op(pc) => {
+                if self.live.as_ref().is_some_and(|l| !l[*pc as usize]) {
+                    return Ok(());
+                }
+                self.op(*pc)
+            }
             Node::If {
                 pc,
                 cond,

@@ -39,6 +39,7 @@ mod inst;
 mod layout;
 mod lower;
 mod math;
+mod prune;
 mod strings;
 
 pub use build::{ConnectionSpec, GroupError, Layer, LayerSpec, ParamValue, ShaderGroup};

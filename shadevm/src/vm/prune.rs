@@ -1,0 +1,64 @@
+//! Pruning an upstream layer to what its connected outputs need.
+//!
+//! A pattern layer often computes more outputs than the network uses (`fbm` makes a float
+//! and a colour; a material may read only the float). Before lowering such a layer, the
+//! ops are marked live backwards from the symbols that matter — the connected outputs,
+//! everything control flow reads, and what side-effect ops (`printf`, `warning`, `error`,
+//! writes to globals) touch — through every op's `%argrw` reads, to a fixpoint (loops
+//! feed values backwards). Ops whose written symbols are all dead are not lowered. Control
+//! flow itself is always kept, so the structure of the code never changes.
+
+use crate::oso::{Opcode, OsoFile, SymKind};
+
+fn side_effect(op: Opcode) -> bool {
+    matches!(
+        op,
+        Opcode::Printf | Opcode::Warning | Opcode::Error | Opcode::Fprintf | Opcode::Setmessage
+    ) || op.is_control()
+        || matches!(op, Opcode::Exit | Opcode::End)
+}
+
+/// Which ops of `file` must run for the symbols in `needed` (by symbol index).
+pub fn live_ops(file: &OsoFile, needed: &[u32]) -> Vec<bool> {
+    let mut live_sym = vec![false; file.symbols.len()];
+    for &s in needed {
+        if let Some(x) = live_sym.get_mut(s as usize) {
+            *x = true;
+        }
+    }
+    for (i, s) in file.symbols.iter().enumerate() {
+        // Writes to globals (P, N, Ci…) are seen by later layers and the renderer.
+        if s.kind == SymKind::Global {
+            live_sym[i] = true;
+        }
+    }
+    let mut live = vec![false; file.code.len()];
+    loop {
+        let mut changed = false;
+        for (pc, ins) in file.code.iter().enumerate() {
+            let keep = live[pc]
+                || side_effect(ins.opcode)
+                || ins
+                    .args
+                    .iter()
+                    .enumerate()
+                    .any(|(i, a)| ins.access(i).writes() && live_sym[a.index()]);
+            if !keep {
+                continue;
+            }
+            if !live[pc] {
+                live[pc] = true;
+                changed = true;
+            }
+            for (i, a) in ins.args.iter().enumerate() {
+                if ins.access(i).reads() && !live_sym[a.index()] {
+                    live_sym[a.index()] = true;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return live;
+        }
+    }
+}

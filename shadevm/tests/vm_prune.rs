@@ -1,0 +1,57 @@
+//! Pruned groups: an upstream layer computes only what its connected outputs need, with
+//! the same results.
+
+mod vm_harness;
+
+use nodal_shadevm::closure::ClosureRegistry;
+use nodal_shadevm::library;
+use nodal_shadevm::vm::{ConnectionSpec, LayerSpec, ShaderGroup};
+use vm_harness::{grid, shade};
+
+fn network(prune: bool) -> ShaderGroup {
+    let layers = [
+        LayerSpec {
+            name: "noise".into(),
+            shader: library::get("fbm").unwrap(),
+            values: vec![],
+        },
+        LayerSpec {
+            name: "mat".into(),
+            shader: library::get("lambert").unwrap(),
+            values: vec![],
+        },
+    ];
+    let conns = [ConnectionSpec {
+        src_layer: "noise".into(),
+        src_param: "Fout".into(),
+        dst_layer: "mat".into(),
+        dst_param: "Kd".into(),
+    }];
+    let build = if prune {
+        ShaderGroup::build_pruned
+    } else {
+        ShaderGroup::build
+    };
+    build(&layers, &conns, ClosureRegistry::standard()).unwrap()
+}
+
+#[test]
+fn pruning_drops_unconnected_outputs_and_keeps_the_result() {
+    let (full, pruned) = (network(false), network(true));
+    // fbm's colour output (three more noises per octave) is not connected.
+    assert!(
+        pruned.instruction_count() * 10 < full.instruction_count() * 8,
+        "{} vs {}",
+        pruned.instruction_count(),
+        full.instruction_count()
+    );
+    for (x, y) in [(0, 0), (3, 1), (7, 7)] {
+        let sg = grid(x, y, 8, 8);
+        let (a, _) = shade(&full, &sg);
+        let (b, _) = shade(&pruned, &sg);
+        let ca = a.arena().describe(a.result_closure(&full), full.registry());
+        let cb = b.arena().describe(b.result_closure(&pruned), pruned.registry());
+        assert_eq!(ca, cb);
+        assert_eq!(a.value(&full, 0, "Fout"), b.value(&pruned, 0, "Fout"));
+    }
+}
