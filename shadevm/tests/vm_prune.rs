@@ -50,8 +50,31 @@ fn pruning_drops_unconnected_outputs_and_keeps_the_result() {
         let (a, _) = shade(&full, &sg);
         let (b, _) = shade(&pruned, &sg);
         let ca = a.arena().describe(a.result_closure(&full), full.registry());
-        let cb = b.arena().describe(b.result_closure(&pruned), pruned.registry());
+        let cb = b
+            .arena()
+            .describe(b.result_closure(&pruned), pruned.registry());
         assert_eq!(ca, cb);
         assert_eq!(a.value(&full, 0, "Fout"), b.value(&pruned, 0, "Fout"));
     }
+}
+
+#[test]
+fn parameter_arithmetic_is_folded_at_build_time() {
+    // lambert: Ci = (Kd * Cs) * diffuse(Nf). With Kd and Cs fixed, Kd·Cs is computed when
+    // the group is built; connected, it must run per shade.
+    let lambert = library::get("lambert").unwrap();
+    let fixed = ShaderGroup::single(lambert.clone(), vec![], ClosureRegistry::standard()).unwrap();
+    let fed = network(true);
+    let (alone, connected) = (
+        fixed.layers()[0].instruction_count(),
+        fed.layers()[1].instruction_count(),
+    );
+    // Connected: the multiply stays, and the connection's copy is added before it.
+    assert_eq!(connected, alone + 2, "{alone} vs {connected}");
+    // The folded value is right: the closure weight is Kd·Cs = 0.8 · (1, 1, 1).
+    let (ctx, _) = shade(&fixed, &grid(0, 0, 2, 2));
+    let text = ctx
+        .arena()
+        .describe(ctx.result_closure(&fixed), fixed.registry());
+    assert!(text.starts_with("(0.8, 0.8, 0.8) * diffuse"), "{text}");
 }

@@ -73,6 +73,13 @@ pub struct Layer {
     pub(crate) code: Range<u32>,
 }
 
+impl Layer {
+    /// Instructions of this layer after pruning and folding.
+    pub fn instruction_count(&self) -> usize {
+        self.code.len()
+    }
+}
+
 /// A connection as the VM runs it: run `src_layer`, then `copy`.
 #[derive(Clone, Debug)]
 pub(crate) struct Conn {
@@ -419,6 +426,15 @@ impl<'a> Builder<'a> {
             if prune && l + 1 < n && !feeds.is_empty() {
                 low.live = Some(super::prune::live_ops(file, &feeds));
             }
+            low.fixed_params = file
+                .params()
+                .filter(|(id, sym)| {
+                    let has_value = spec.values.iter().any(|(k, _)| *k == sym.name);
+                    !connected[l].contains_key(&id.0)
+                        && (has_value || (file.flow.init(*id).is_none() && !is_interpolated(sym)))
+                })
+                .map(|(id, _)| id.0)
+                .collect();
             for (id, sym) in file.params() {
                 let has_value = spec.values.iter().any(|(k, _)| *k == sym.name);
                 if has_value || connected[l].contains_key(&id.0) || sym.ty.is_struct() {

@@ -17,7 +17,10 @@ impl Lowerer<'_> {
             .map(|(_, a)| *a)
             .collect();
         self.use_params(pc, &reads);
-        self.decode(pc)
+        let start = self.code.len();
+        self.decode(pc)?;
+        self.fold(pc, start);
+        Ok(())
     }
 
     fn decode(&mut self, pc: u32) -> Result<(), GroupError> {

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use super::access::{D, get, getd, putd};
 use super::build::ShaderGroup;
 use super::globals::{MessageKind, ServicesShim, ShaderGlobals};
-use super::inst::{Cmp, FTest, IOp, IUn, Inst};
+use super::inst::{Cmp, Inst};
 use super::layout::{F, Regs};
 use super::strings::{ShadeStrings, StrId};
 use crate::closure::{ClosureArena, ClosureRef};
@@ -137,112 +137,13 @@ impl ShadingContext {
         sg: &ShaderGlobals,
         svc: &ServicesShim<'_>,
     ) {
+        if super::exec_pure::pure(&mut self.regs, inst) {
+            return;
+        }
         let r = &mut self.regs;
         match inst {
             Inst::Jump(_) | Inst::JumpIfZero { .. } | Inst::Exit | Inst::UseParam { .. } => {
                 unreachable!("control flow is handled by run_layer")
-            }
-            Inst::Unary { f, dst, a } => {
-                let ff = &mut r.f;
-                if dst.dstride == 0 {
-                    for k in 0..dst.n {
-                        let v = super::math::unary(*f, get(ff, *a, k));
-                        ff[(dst.off + k) as usize] = v;
-                    }
-                } else {
-                    for k in 0..dst.n {
-                        let v = super::math::unary_d(*f, getd(ff, *a, k));
-                        putd(ff, *dst, k, v);
-                    }
-                }
-            }
-            Inst::Binary { f, dst, a, b } => {
-                let ff = &mut r.f;
-                if dst.dstride == 0 {
-                    for k in 0..dst.n {
-                        let v = super::math::binary(*f, get(ff, *a, k), get(ff, *b, k));
-                        ff[(dst.off + k) as usize] = v;
-                    }
-                } else {
-                    for k in 0..dst.n {
-                        let v = super::math::binary_d(*f, getd(ff, *a, k), getd(ff, *b, k));
-                        putd(ff, *dst, k, v);
-                    }
-                }
-            }
-            Inst::Ternary { f, dst, a, b, c } => {
-                let ff = &mut r.f;
-                if dst.dstride == 0 {
-                    for k in 0..dst.n {
-                        let v = super::math::ternary(
-                            *f,
-                            get(ff, *a, k),
-                            get(ff, *b, k),
-                            get(ff, *c, k),
-                        );
-                        ff[(dst.off + k) as usize] = v;
-                    }
-                } else {
-                    for k in 0..dst.n {
-                        let v = super::math::ternary_d(
-                            *f,
-                            getd(ff, *a, k),
-                            getd(ff, *b, k),
-                            getd(ff, *c, k),
-                        );
-                        putd(ff, *dst, k, v);
-                    }
-                }
-            }
-            Inst::FTest { f, dst, a } => {
-                let any = (0..a.n).any(|k| {
-                    let x = get(&r.f, *a, k);
-                    match f {
-                        FTest::Nan => x.is_nan(),
-                        FTest::Inf => x.is_infinite(),
-                        FTest::Finite => !x.is_finite(),
-                    }
-                });
-                let v = if *f == FTest::Finite { !any } else { any };
-                r.i[*dst as usize] = v as i32;
-            }
-            Inst::IUnary { f, dst, a } => {
-                let x = r.i[*a as usize];
-                r.i[*dst as usize] = match f {
-                    IUn::Neg => x.wrapping_neg(),
-                    IUn::Abs => x.wrapping_abs(),
-                    IUn::Compl => !x,
-                    IUn::Sign => x.signum(),
-                };
-            }
-            Inst::IBinary { f, dst, a, b } => {
-                let (x, y) = (r.i[*a as usize], r.i[*b as usize]);
-                r.i[*dst as usize] = int_op(*f, x, y);
-            }
-            Inst::IntToFloat { dst, src } => {
-                for k in 0..dst.n {
-                    let v = r.i[(*src + k) as usize] as f32;
-                    putd(&mut r.f, *dst, k, D::constant(v));
-                }
-            }
-            Inst::FloatToInt { dst, src, n } => {
-                for k in 0..*n {
-                    r.i[(*dst + k) as usize] = get(&r.f, *src, k) as i32;
-                }
-            }
-            Inst::CmpF { op, dst, a, b } => {
-                let n = a.n.max(b.n);
-                let f = &r.f;
-                let v = match op {
-                    Cmp::Eq => (0..n).all(|k| get(f, *a, k) == get(f, *b, k)),
-                    Cmp::Neq => (0..n).any(|k| get(f, *a, k) != get(f, *b, k)),
-                    _ => (0..n).all(|k| cmp(*op, get(f, *a, k), get(f, *b, k))),
-                };
-                r.i[*dst as usize] = v as i32;
-            }
-            Inst::CmpI { op, dst, a, b } => {
-                let v = cmp(*op, r.i[*a as usize], r.i[*b as usize]);
-                r.i[*dst as usize] = v as i32;
             }
             Inst::CmpS { op, dst, a, b } => {
                 let (x, y) = (r.s[*a as usize], r.s[*b as usize]);
@@ -256,21 +157,6 @@ impl ShadingContext {
                     }
                 };
                 r.i[*dst as usize] = v as i32;
-            }
-            Inst::CopyF { dst, src } => copy_f(&mut r.f, *dst, *src),
-            Inst::Diag { dst, src } => {
-                let d = get(&r.f, *src, 0);
-                for k in 0..16 {
-                    super::access::put_plain(&mut r.f, *dst, k, if k % 5 == 0 { d } else { 0.0 });
-                }
-            }
-            Inst::CopyI { dst, src, n } => {
-                let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
-                r.i.copy_within(s..s + n, d);
-            }
-            Inst::CopyS { dst, src, n } => {
-                let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
-                r.s.copy_within(s..s + n, d);
             }
             Inst::CopyC { dst, src, n } => {
                 let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
@@ -496,7 +382,7 @@ impl ShadingContext {
     }
 }
 
-fn cmp<T: PartialOrd>(op: Cmp, a: T, b: T) -> bool {
+pub(crate) fn cmp<T: PartialOrd>(op: Cmp, a: T, b: T) -> bool {
     match op {
         Cmp::Eq => a == b,
         Cmp::Neq => a != b,
@@ -504,38 +390,6 @@ fn cmp<T: PartialOrd>(op: Cmp, a: T, b: T) -> bool {
         Cmp::Le => a <= b,
         Cmp::Gt => a > b,
         Cmp::Ge => a >= b,
-    }
-}
-
-fn int_op(f: IOp, x: i32, y: i32) -> i32 {
-    match f {
-        IOp::Add => x.wrapping_add(y),
-        IOp::Sub => x.wrapping_sub(y),
-        IOp::Mul => x.wrapping_mul(y),
-        // OSL's safe division: by zero gives 0.
-        IOp::Div => {
-            if y == 0 {
-                0
-            } else {
-                x.wrapping_div(y)
-            }
-        }
-        IOp::Mod => {
-            if y == 0 {
-                0
-            } else {
-                x.wrapping_rem(y)
-            }
-        }
-        IOp::BitAnd => x & y,
-        IOp::BitOr => x | y,
-        IOp::Xor => x ^ y,
-        IOp::Shl => x.wrapping_shl(y as u32),
-        IOp::Shr => x.wrapping_shr(y as u32),
-        IOp::Min => x.min(y),
-        IOp::Max => x.max(y),
-        IOp::And => (x != 0 && y != 0) as i32,
-        IOp::Or => (x != 0 || y != 0) as i32,
     }
 }
 

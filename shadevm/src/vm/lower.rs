@@ -45,6 +45,11 @@ pub struct Lowerer<'a> {
     section_end: Label,
     consts_i: HashMap<i32, u32>,
     consts_s: HashMap<String, u32>,
+    /// Temporaries and locals whose value was computed at build time (see `fold`).
+    pub known: std::collections::HashSet<u32>,
+    /// Parameters whose value is fixed when the group is built (instance value or literal
+    /// default; no init code run, no primitive variable), by symbol index.
+    pub fixed_params: std::collections::HashSet<u32>,
 }
 
 impl<'a> Lowerer<'a> {
@@ -84,6 +89,8 @@ impl<'a> Lowerer<'a> {
             section_end: 0,
             consts_i: HashMap::new(),
             consts_s: HashMap::new(),
+            known: std::collections::HashSet::new(),
+            fixed_params: std::collections::HashSet::new(),
         }
     }
 
