@@ -157,6 +157,8 @@ pub struct Renderer {
     lights: crate::trace::LightSet,
     /// Spaces of the nodes connected to shader parameters (the camera's are per view).
     spaces: crate::shading::Spaces,
+    /// The snapshot the shading tables were made for.
+    shaded_generation: Option<u64>,
 }
 
 impl Default for Renderer {
@@ -203,6 +205,7 @@ impl Renderer {
             shade_instances: Vec::new(),
             lights: crate::trace::LightSet::default(),
             spaces: crate::shading::Spaces::default(),
+            shaded_generation: None,
         }
     }
 
@@ -442,6 +445,14 @@ impl Renderer {
         report: &dyn Report,
         settings: &crate::trace::TraceSettings,
     ) -> crate::shading::ShaderStats {
+        // A frame of the same snapshot (another progressive pass, a restart) reuses it all.
+        if self.shaded_generation == Some(snap.generation) {
+            return crate::shading::ShaderStats {
+                reused: snap.networks.len(),
+                ..Default::default()
+            };
+        }
+        self.shaded_generation = Some(snap.generation);
         let mut said = Vec::new();
         let stats = self.shaders.update(&snap.networks, &mut |m| said.push(m));
         for m in said {

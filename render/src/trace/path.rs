@@ -39,6 +39,9 @@ fn credit(radiance: &mut Vec3, groups: &mut [Vec3; MAX_GROUPS], mask: u8, c: Vec
     }
 }
 
+/// No path scatters more often than this, whatever the depth limits say.
+const MAX_BOUNCES: u32 = 1024;
+
 /// Power heuristic (β = 2) for `n_a` samples of pdf `a` against `n_b` of pdf `b`.
 fn power(a: f32, n_a: f32, b: f32, n_b: f32) -> f32 {
     let (x, y) = (a * n_a, b * n_b);
@@ -324,6 +327,10 @@ pub fn trace_path(
         prev_lights = n_light as f32;
         prev_point = hit.p_world;
         bounces += 1;
+        // Roulette ends every path with probability; this bounds it outright.
+        if bounces > MAX_BOUNCES {
+            break;
+        }
         if bounces > s.roulette_depth {
             let q = throughput.max_element().min(0.95);
             if q.is_nan() || q <= 0.0 || rng.uniform() >= q {
