@@ -135,8 +135,22 @@ impl Placed {
     /// f32. The direction is not normalised, so `t` stays the world `t`.
     #[inline]
     pub(crate) fn local_ray(&self, ray: &Ray, tmin: f32) -> Option<LocalRay> {
-        let o = self.to_object.transform_point3(ray.origin);
-        let d = self.to_object.matrix3 * ray.dir;
-        LocalRay::new(o.as_vec3a(), d.as_vec3a(), tmin)
+        object_ray(&self.to_object, ray, tmin)
     }
+}
+
+/// `ray` through `to_object` (an instance's f64 inverse), only then rounded to f32: the
+/// one computation every query and the brute-force reference share.
+#[inline(always)]
+pub(crate) fn object_ray(to_object: &DAffine3, ray: &Ray, tmin: f32) -> Option<LocalRay> {
+    let (o, d) = object_org_dir(to_object, ray);
+    LocalRay::new(o, d, tmin)
+}
+
+/// The origin and direction of [`object_ray`], before its f32 setup.
+#[inline(always)]
+pub(crate) fn object_org_dir(to_object: &DAffine3, ray: &Ray) -> (Vec3A, Vec3A) {
+    let o = to_object.transform_point3(ray.origin);
+    let d = to_object.matrix3 * ray.dir;
+    (o.as_vec3a(), d.as_vec3a())
 }

@@ -53,6 +53,36 @@ pub(crate) fn usable(org: Vec3A, dir: Vec3A, tmin: f32) -> bool {
         && !tmin.is_nan()
 }
 
+/// The last object-space ray a query derived, by its direction: instances whose
+/// transforms have the same linear part (translated copies, the common case) get the
+/// same f32 direction, and then only the origin's part of the setup is redone.
+#[derive(Default)]
+pub(crate) struct LocalRays {
+    last: Option<([u32; 3], LocalRay)>,
+}
+
+impl LocalRays {
+    /// Equals `LocalRay::new(org, dir, tmin)` for the `tmin` of every call.
+    #[inline(always)]
+    pub(crate) fn get(&mut self, org: Vec3A, dir: Vec3A, tmin: f32) -> Option<LocalRay> {
+        let (org, dir) = (flush(org), flush(dir));
+        let key = dir.to_array().map(f32::to_bits);
+        if let Some((k, r)) = &self.last
+            && *k == key
+        {
+            // The direction (and `tmin`) passed `usable` already; the origin is new.
+            return (org.is_finite() && org.abs().max_element() < MAX_COORD).then(|| LocalRay {
+                boxes: r.boxes.moved(org, 0.0),
+                tri: r.tri.moved(org),
+                tmin,
+            });
+        }
+        let r = LocalRay::new(org, dir, tmin)?;
+        self.last = Some((key, r));
+        Some(r)
+    }
+}
+
 impl LocalRay {
     /// `None` for a ray that is not `usable`.
     #[inline]

@@ -1,14 +1,15 @@
 //! The two-level scene: a TLAS over instances, each an f64-placed shared BLAS.
 
 use super::blas::Blas;
-use super::bvh::{Bvh4, empty_box};
+use super::bvh::{Bvh4, NO_PRIM, empty_box};
 use super::hit::Hit;
-use super::instance::{Instance, Placed, Rejection, TLAS_MARGIN};
+use super::instance::{Instance, Placed, Rejection, TLAS_MARGIN, object_org_dir};
 use super::quality::BuildQuality;
-use super::ray::{Ray, usable};
+use super::ray::{LocalRay, LocalRays, Ray, usable};
 use super::subnormal::flush;
 use super::traverse::{Any, BoxRay, Closest};
 use super::triangle::TriHit;
+use glam::DAffine3;
 use obvhs::aabb::Aabb;
 use std::sync::Arc;
 
@@ -26,6 +27,12 @@ pub struct Scene {
     /// Committed: instance id → ready instance, or why it is left out.
     placed: Vec<Option<Result<Placed, Rejection>>>,
     tlas: Bvh4,
+    /// TLAS slot → what tracing needs of its instance, in the TLAS's leaf order (`None`
+    /// for padding): a leaf's instances share cache lines, and a ray entering one reads
+    /// one compact record instead of `tlas.order`, `placed` and the `Blas` behind its `Arc`.
+    hot: Vec<Hot>,
+    /// Instance id → its TLAS slot (`NO_PRIM` for instances not in the TLAS).
+    slot_of: Vec<u32>,
     live: usize,
     rejected: usize,
     dirty_geometries: Vec<u32>,
@@ -33,6 +40,32 @@ pub struct Scene {
     rebuild: bool,
     /// Instances moved by refits since the TLAS was last built.
     refitted: usize,
+}
+
+/// An instance as a TLAS leaf traverses it (see `Scene::hot`).
+#[derive(Clone, Debug, Default)]
+#[repr(C, align(64))]
+struct Hot {
+    to_object: DAffine3,
+    blas: Option<Arc<Blas>>,
+    id: u32,
+}
+
+impl Hot {
+    fn new(id: u32, p: &Placed) -> Hot {
+        Hot {
+            to_object: p.to_object,
+            blas: Some(p.blas.clone()),
+            id,
+        }
+    }
+
+    /// The world ray in object space, as [`Placed::local_ray`] computes it.
+    #[inline(always)]
+    fn local_ray(&self, rays: &mut LocalRays, ray: &Ray, tmin: f32) -> Option<LocalRay> {
+        let (o, d) = object_org_dir(&self.to_object, ray);
+        rays.get(o, d, tmin)
+    }
 }
 
 /// What [`Scene::commit`] did to the TLAS.
@@ -198,6 +231,15 @@ impl Scene {
             TlasUpdate::Rebuilt
         } else if moved > 0 {
             self.refitted += moved;
+            for &id in &dirty {
+                let slot = self.slot_of.get(id as usize).copied().unwrap_or(NO_PRIM);
+                if let (Some(Some(Ok(p))), Some(h)) = (
+                    self.placed.get(id as usize),
+                    self.hot.get_mut(slot as usize),
+                ) {
+                    *h = Hot::new(id, p);
+                }
+            }
             let placed = &self.placed;
             self.tlas.refit(|_, id| world_box(placed, id));
             TlasUpdate::Refitted
@@ -224,6 +266,16 @@ impl Scene {
         self.tlas = Bvh4::build(&boxes, &ids, self.quality);
         let placed = &self.placed;
         self.tlas.refit(|_, id| world_box(placed, id));
+        self.slot_of = vec![NO_PRIM; self.placed.len()];
+        self.hot = (self.tlas.order.iter().enumerate())
+            .map(|(slot, &id)| match self.placed.get(id as usize) {
+                Some(Some(Ok(p))) => {
+                    self.slot_of[id as usize] = slot as u32;
+                    Hot::new(id, p)
+                }
+                _ => Hot::default(),
+            })
+            .collect();
         self.refitted = 0;
     }
 
@@ -248,6 +300,7 @@ impl Scene {
             ray,
             tmin,
             visible,
+            rays: LocalRays::default(),
             best: None,
         };
         self.tlas.closest(&world, &mut tmax, &mut v);
@@ -269,6 +322,7 @@ impl Scene {
             ray,
             tmin,
             visible,
+            rays: LocalRays::default(),
         };
         self.tlas.any(&world, tmax, &mut v)
     }
@@ -304,6 +358,7 @@ struct Nearest<'a, F> {
     ray: &'a Ray,
     tmin: f32,
     visible: F,
+    rays: LocalRays,
     best: Option<(u32, u32, TriHit)>,
 }
 
@@ -311,18 +366,18 @@ impl<F: FnMut(u32) -> bool> Closest for Nearest<'_, F> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, tmax: &mut f32) {
         for slot in first..first + count {
-            let id = self.scene.tlas.order[slot as usize];
-            let Some(p) = self.scene.live(id) else {
+            let Some(h) = self.scene.hot.get(slot as usize) else {
                 continue;
             };
-            if !(self.visible)(id) {
+            let Some(blas) = &h.blas else { continue };
+            if !(self.visible)(h.id) {
                 continue;
             }
-            let Some(local) = p.local_ray(self.ray, self.tmin) else {
+            let Some(local) = h.local_ray(&mut self.rays, self.ray, self.tmin) else {
                 continue;
             };
-            if let Some((s, h)) = p.blas.intersect(&local, tmax) {
-                self.best = Some((id, s, h));
+            if let Some((s, hit)) = blas.intersect(&local, tmax) {
+                self.best = Some((h.id, s, hit));
             }
         }
     }
@@ -333,19 +388,20 @@ struct Blocked<'a, F> {
     ray: &'a Ray,
     tmin: f32,
     visible: F,
+    rays: LocalRays,
 }
 
 impl<F: FnMut(u32) -> bool> Any for Blocked<'_, F> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, tmax: f32) -> bool {
         (first..first + count).any(|slot| {
-            let id = self.scene.tlas.order[slot as usize];
-            let Some(p) = self.scene.live(id) else {
+            let Some(h) = self.scene.hot.get(slot as usize) else {
                 return false;
             };
-            (self.visible)(id)
-                && p.local_ray(self.ray, self.tmin)
-                    .is_some_and(|local| p.blas.occluded(&local, tmax))
+            let Some(blas) = &h.blas else { return false };
+            (self.visible)(h.id)
+                && h.local_ray(&mut self.rays, self.ray, self.tmin)
+                    .is_some_and(|local| blas.occluded(&local, tmax))
         })
     }
 }

@@ -14,6 +14,7 @@
 
 use super::bvh::{Bvh4, LEAF, Node4, leaf_range};
 use glam::{Vec3A, Vec4};
+use std::mem::MaybeUninit;
 
 const GAMMA3: f32 = 3.0 * (f32::EPSILON / 2.0) / (1.0 - 3.0 * (f32::EPSILON / 2.0));
 const ROBUST: f32 = 1.0 + 2.0 * GAMMA3;
@@ -45,7 +46,18 @@ impl BoxRay {
     /// rounded, so the test stays conservative for the ray before rounding.
     #[inline]
     pub(crate) fn with_margin(org: Vec3A, dir: Vec3A, tmin: f32, margin: f32) -> BoxRay {
-        let inv = Vec3A::ONE / dir;
+        BoxRay::with_inverse(org, Vec3A::ONE / dir, tmin, margin)
+    }
+
+    /// [`BoxRay::with_margin`] of the same direction from another origin (no division).
+    #[inline(always)]
+    pub(crate) fn moved(&self, org: Vec3A, margin: f32) -> BoxRay {
+        let inv = Vec3A::new(self.inv[0].x, self.inv[1].x, self.inv[2].x);
+        BoxRay::with_inverse(org, inv, self.tmin.x, margin)
+    }
+
+    #[inline(always)]
+    fn with_inverse(org: Vec3A, inv: Vec3A, tmin: f32, margin: f32) -> BoxRay {
         // The sign of the inverse, not of the direction: 1/−0 = −∞ selects like a
         // negative direction, consistently.
         let m = Vec3A::splat(margin).copysign(inv);
@@ -115,23 +127,20 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return;
         }
-        // The stack is zeroed on every call: the smallest that fits is the cheapest (a
-        // TLAS over a few instances needs a handful of entries).
-        if self.stack_size <= INLINE_STACK / 8 {
-            self.closest_with(&mut [0; INLINE_STACK / 8], ray, tmax, leaf);
-        } else if self.stack_size <= INLINE_STACK / 2 {
-            self.closest_with(&mut [0; INLINE_STACK / 2], ray, tmax, leaf);
-        } else if self.stack_size <= INLINE_STACK {
-            self.closest_with(&mut [0; INLINE_STACK], ray, tmax, leaf);
+        // Left uninitialised (zeroing it was 2% of a primary ray): only entries below
+        // the stack pointer are read, and each was written when pushed.
+        if self.stack_size <= INLINE_STACK {
+            self.closest_with(&mut [MaybeUninit::uninit(); INLINE_STACK], ray, tmax, leaf);
         } else {
-            self.closest_with(&mut vec![0; self.stack_size], ray, tmax, leaf);
+            let mut stack = vec![MaybeUninit::uninit(); self.stack_size];
+            self.closest_with(&mut stack, ray, tmax, leaf);
         }
     }
 
     #[inline(always)]
     fn closest_with(
         &self,
-        stack: &mut [u64],
+        stack: &mut [MaybeUninit<u64>],
         ray: &BoxRay,
         tmax: &mut f32,
         leaf: &mut impl Closest,
@@ -146,7 +155,7 @@ impl Bvh4 {
     #[inline(always)]
     fn step(
         &self,
-        stack: &mut [u64],
+        stack: &mut [MaybeUninit<u64>],
         sp: &mut usize,
         cur: &mut u32,
         ray: &BoxRay,
@@ -173,7 +182,7 @@ impl Bvh4 {
                     // Two children, the usual case: one comparison, predicted.
                     let (near, far) = if tn[l0] <= tn[l1] { (l0, l1) } else { (l1, l0) };
                     if let Some(slot) = stack.get_mut(*sp) {
-                        *slot = key(far);
+                        *slot = MaybeUninit::new(key(far));
                         *sp += 1;
                     }
                     *cur = node.child[near];
@@ -195,7 +204,7 @@ impl Bvh4 {
                 // Farther children wait on the stack, farthest deepest.
                 for &e in [d, c, b][4 - n..].iter() {
                     if let Some(slot) = stack.get_mut(*sp) {
-                        *slot = e;
+                        *slot = MaybeUninit::new(e);
                         *sp += 1;
                     }
                 }
@@ -206,7 +215,9 @@ impl Bvh4 {
         let cull = order_bits(*tmax * CULL);
         while *sp > 0 {
             *sp -= 1;
-            let e = stack[*sp];
+            // SAFETY: entries below the stack pointer were written by their push (`sp`
+            // only grows by one after a write to the slot it then covers).
+            let e = unsafe { stack[*sp].assume_init() };
             if (e >> 32) as u32 <= cull {
                 *cur = e as u32;
                 return true;
@@ -222,24 +233,31 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return false;
         }
-        if self.stack_size < INLINE_STACK / 8 {
-            self.any_with(&mut [0; INLINE_STACK / 8], ray, tmax, leaf)
-        } else if self.stack_size < INLINE_STACK / 2 {
-            self.any_with(&mut [0; INLINE_STACK / 2], ray, tmax, leaf)
-        } else if self.stack_size < INLINE_STACK {
-            self.any_with(&mut [0; INLINE_STACK], ray, tmax, leaf)
+        if self.stack_size < INLINE_STACK {
+            self.any_with(&mut [MaybeUninit::uninit(); INLINE_STACK], ray, tmax, leaf)
         } else {
-            self.any_with(&mut vec![0; self.stack_size + 1], ray, tmax, leaf)
+            let mut stack = vec![MaybeUninit::uninit(); self.stack_size + 1];
+            self.any_with(&mut stack, ray, tmax, leaf)
         }
     }
 
     #[inline(always)]
-    fn any_with(&self, stack: &mut [u32], ray: &BoxRay, tmax: f32, leaf: &mut impl Any) -> bool {
-        stack[0] = 0;
+    fn any_with(
+        &self,
+        stack: &mut [MaybeUninit<u32>],
+        ray: &BoxRay,
+        tmax: f32,
+        leaf: &mut impl Any,
+    ) -> bool {
+        let Some(root) = stack.first_mut() else {
+            return false;
+        };
+        *root = MaybeUninit::new(0);
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
-            let cur = stack[sp];
+            // SAFETY: entries below the stack pointer were written by their push.
+            let cur = unsafe { stack[sp].assume_init() };
             if cur & LEAF != 0 {
                 let (first, count) = leaf_range(cur);
                 if leaf.visit(first, count, tmax) {
@@ -255,7 +273,7 @@ impl Bvh4 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if let Some(slot) = stack.get_mut(sp) {
-                    *slot = node.child[lane];
+                    *slot = MaybeUninit::new(node.child[lane]);
                     sp += 1;
                 }
             }

@@ -129,6 +129,17 @@ impl TriRay {
         }
     }
 
+    /// [`TriRay::new`] of the same direction from another origin (no division).
+    #[inline(always)]
+    pub(crate) fn moved(&self, org: Vec3A) -> TriRay {
+        let [kx, ky, kz] = self.k;
+        let o = org.to_array();
+        TriRay {
+            org: [o[kx], o[ky], o[kz]].map(Vec4::splat),
+            ..*self
+        }
+    }
+
     /// The lanes of `p` hit with `tmin < t < tmax`. Both faces count.
     #[inline(always)]
     pub(crate) fn intersect(&self, p: &Packet, tmin: f32, tmax: f32) -> Hits4 {
