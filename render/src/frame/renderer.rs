@@ -45,8 +45,6 @@ struct InstanceInfo {
     id: u32,
     object_id: u32,
     prepared: Arc<Prepared>,
-    /// World-space surface area, for `surfacearea()`.
-    area: f32,
 }
 
 /// What a frame's views share for shading.
@@ -405,7 +403,6 @@ impl Renderer {
             id: inst.id,
             object_id: hash(g.handle.as_bytes()),
             prepared: prepared.clone(),
-            area: super::shading::world_area(prepared, transform),
         }
     }
 
@@ -475,7 +472,7 @@ impl Renderer {
                 let attrs = &snap.instances[i].attributes;
                 let m = material(nodal_engine::networks::slot_shader(attrs, "surfaceshader"));
                 super::shading::shade_instance(
-                    (&info.prepared, info.transform, info.normal, info.area),
+                    (&info.prepared, info.transform, info.normal),
                     &snap.instances[i],
                     m,
                 )

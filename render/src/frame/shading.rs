@@ -131,6 +131,16 @@ pub fn environments(
     out
 }
 
+/// Whether a network calls `surfacearea()`.
+fn uses_surfacearea(group: &nodal_shadevm::vm::ShaderGroup) -> bool {
+    group.layers().iter().any(|l| {
+        l.shader
+            .code
+            .iter()
+            .any(|op| op.opcode == nodal_shadevm::oso::Opcode::Surfacearea)
+    })
+}
+
 /// World-space surface area of a mesh under `m`.
 pub fn world_area(p: &super::geometry::Prepared, m: glam::DMat4) -> f32 {
     let at = |i: u32| {
@@ -151,12 +161,7 @@ pub fn world_area(p: &super::geometry::Prepared, m: glam::DMat4) -> f32 {
 
 /// Builds the path tracer's instance table.
 pub fn shade_instance(
-    info: (
-        &Arc<super::geometry::Prepared>,
-        glam::DMat4,
-        glam::DMat3,
-        f32,
-    ),
+    info: (&Arc<super::geometry::Prepared>, glam::DMat4, glam::DMat3),
     record: &nodal_engine::snapshot::InstanceRecord,
     material: Arc<nodal_shadevm::vm::ShaderGroup>,
 ) -> ShadeInstance {
@@ -165,6 +170,7 @@ pub fn shade_instance(
     let regular =
         effective(attrs, "regularemission", &[]).is_none_or(|w| super::renderer::truthy(&w.value));
     let emissive = regular && may_emit(&material);
+    let material_ref = material.clone();
     ShadeInstance {
         prepared: info.0.clone(),
         transform: info.1,
@@ -174,7 +180,12 @@ pub fn shade_instance(
         attributes: attrs.clone(),
         visibility: visibility_mask(attrs),
         matte: flag(attrs, "matte"),
-        area: info.3,
+        // O(triangles): only for materials that ask (emitters normalise power by it).
+        area: if uses_surfacearea(&material_ref) {
+            world_area(info.0, info.1)
+        } else {
+            1.0
+        },
         path: record.path.clone(),
     }
 }
