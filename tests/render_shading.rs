@@ -513,3 +513,49 @@ Connect "probe" "" ".root" "objects""#,
     close(channel(&img, "ci.R")[i], 5.5, "raster x");
     close(channel(&img, "ci.G")[i], 12.5 - 0.0, "raster y");
 }
+
+#[test]
+fn visibility_transmission_zero_casts_no_shadow() {
+    let path = out_path("transmission.exr");
+    // A directional light along the view (+Z) on the left plane, and a quad at z = −2 in
+    // front of it, hidden from the camera: it shadows the plane unless it is invisible to
+    // transmission (shadow) rays.
+    let scene = |occluder_attrs: &str| {
+        let extra = format!(
+            r#"
+SetAttribute ".global" "maximumraydepth.diffuse" "int" 1 0
+Create "sun" "environment"
+SetAttribute "sun" "angle" "double" 1 0
+Connect "sun" "" ".root" "objects"
+Create "sa" "attributes"
+Connect "sa" "" "sun" "geometryattributes"
+Create "sunsh" "shader"
+SetAttribute "sunsh" "shaderfilename" "string" 1 "environmentlight"
+Connect "sunsh" "" "sa" "surfaceshader"
+Create "occ" "mesh"
+SetAttribute "occ" "nvertices" "int" 1 4 "P" "point" 4 [ -1.5 -1 -2  0 -1 -2  0 1 -2  -1.5 1 -2 ]
+Connect "occ" "" ".root" "objects"
+Create "oa" "attributes"
+SetAttribute "oa" "visibility.camera" "int" 1 0 {occluder_attrs}
+Connect "oa" "" "occ" "geometryattributes"
+{}"#,
+            layer("ci", "shader", "Ci")
+        );
+        planes(
+            &lambert("matL", "aL", 0.5),
+            &lambert("matR", "aR", 0.5),
+            &extra,
+            &path,
+        )
+        .replace(r#"Connect "env" "" ".root" "objects""#, "")
+    };
+    let lit = 0.5 / std::f32::consts::PI;
+    // Direct light only (diffuse depth 0): the delta light gives exactly ρE/π or 0.
+    for (attrs, want) in [("", 0.0), (r#""visibility.transmission" "int" 1 0"#, lit)] {
+        let mut s = Session::new(&scene(attrs));
+        s.frame();
+        assert!(s.problems().is_empty(), "{:#?}", s.problems());
+        let m = mean_columns(channel(&read(&path), "ci.G"), 24, LEFT.0, LEFT.1);
+        assert!((m - want).abs() < 1e-4, "{attrs}: {m} vs {want}");
+    }
+}

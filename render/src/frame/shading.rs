@@ -60,6 +60,8 @@ fn visible(attrs: &nodal_engine::resolve::ResolvedSet, name: &str) -> bool {
 pub fn visibility_mask(attrs: &nodal_engine::resolve::ResolvedSet) -> u32 {
     let mut m = 0;
     let specular = visible(attrs, "visibility.specular");
+    // 3Delight's `visibility.transmission` is visibility to shadow (transmission) rays.
+    let transmission = visible(attrs, "visibility.transmission");
     for (name, bits) in [
         ("visibility.camera", ray::CAMERA),
         ("visibility.diffuse", ray::DIFFUSE | ray::TRANSMISSION),
@@ -68,7 +70,8 @@ pub fn visibility_mask(attrs: &nodal_engine::resolve::ResolvedSet) -> u32 {
         ("visibility.refraction", ray::REFRACTION),
     ] {
         let spec_gated = bits & (ray::REFLECTION | ray::REFRACTION) != 0;
-        if visible(attrs, name) && (!spec_gated || specular) {
+        let shadow_gated = bits & ray::SHADOW != 0;
+        if visible(attrs, name) && (!spec_gated || specular) && (!shadow_gated || transmission) {
             m |= bits;
         }
     }
