@@ -55,7 +55,7 @@ fn scene(ctx: &Context) {
     ctx.connect("cube_xf", None, nodal::ROOT, "objects", None);
 
     // A material and a light, as NSI has them: a shader on an attributes node, and an
-    // emissive quad.
+    // emissive quad, above and in front of the cube so that the camera sees the lit side.
     ctx.create("matte", nodal::SHADER, None);
     ctx.set_attribute(
         "matte",
@@ -75,10 +75,10 @@ fn scene(ctx: &Context) {
             nodal::point_slice!(
                 "P",
                 &[
-                    [-0.5, 3.0, -0.5],
-                    [-0.5, 3.0, 0.5],
-                    [0.5, 3.0, 0.5],
-                    [0.5, 3.0, -0.5]
+                    [-0.5, 3.0, 1.0],
+                    [0.5, 3.0, 1.0],
+                    [0.5, 3.0, 2.0],
+                    [-0.5, 3.0, 2.0]
                 ]
             ),
         ],
@@ -96,6 +96,25 @@ fn scene(ctx: &Context) {
     ctx.connect("emitter", None, "light_attr", "surfaceshader", None);
     ctx.connect("light_attr", None, "light", "geometryattributes", None);
     ctx.connect("light", None, nodal::ROOT, "objects", None);
+
+    // A floor under it all, in the default material (no surface shader: a diffuse 0.8).
+    ctx.create("floor", nodal::MESH, None);
+    ctx.set_attribute(
+        "floor",
+        &[
+            nodal::i32!("nvertices", 4),
+            nodal::point_slice!(
+                "P",
+                &[
+                    [-4.0, 0.0, -4.0],
+                    [-4.0, 0.0, 4.0],
+                    [4.0, 0.0, 4.0],
+                    [4.0, 0.0, -4.0]
+                ]
+            ),
+        ],
+    );
+    ctx.connect("floor", None, nodal::ROOT, "objects", None);
 
     // Camera, screen, layers and one EXR driver.
     ctx.create("cam_xf", nodal::TRANSFORM, None);
