@@ -559,3 +559,75 @@ Connect "oa" "" "occ" "geometryattributes"
         assert!((m - want).abs() < 1e-4, "{attrs}: {m} vs {want}");
     }
 }
+
+mod no_bad_pixels {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn any_value() -> impl Strategy<Value = f32> {
+        prop_oneof![
+            4 => 0.0f32..1.0,
+            1 => Just(0.0f32),
+            1 => Just(1.0f32),
+            1 => Just(-1.0f32),
+            1 => Just(1e30f32),
+            1 => Just(f32::NAN),
+            1 => Just(f32::INFINITY),
+        ]
+    }
+
+    fn num(x: f32) -> String {
+        // NSI streams spell non-finite floats as C does.
+        if x.is_nan() {
+            "nan".into()
+        } else if x.is_infinite() {
+            if x > 0.0 { "inf".into() } else { "-inf".into() }
+        } else {
+            format!("{x}")
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+        /// Whatever parameters a material gets — out of range, huge, NaN, infinite — no
+        /// pixel is NaN or infinite, and nothing panics.
+        #[test]
+        fn standardsurface_with_any_parameters_gives_finite_pixels(v in proptest::collection::vec(any_value(), 10)) {
+            let path = out_path(&format!("fuzz-{}.exr", v.iter().fold(0u32, |h, x| h.rotate_left(5) ^ x.to_bits())));
+            let params = [
+                "base", "metalness", "specular", "specular_roughness", "specular_IOR", "coat",
+                "coat_roughness", "transmission", "emission", "base_color",
+            ];
+            let attrs: Vec<String> = params
+                .iter()
+                .zip(&v)
+                .map(|(p, x)| {
+                    if *p == "base_color" {
+                        format!("\"{p}\" \"color\" 1 [ {} {} {} ]", num(*x), num(*x), num(*x))
+                    } else {
+                        format!("\"{p}\" \"float\" 1 {}", num(*x))
+                    }
+                })
+                .collect();
+            let left = format!(
+                r#"Create "ss" "shader"
+SetAttribute "ss" "shaderfilename" "string" 1 "standardsurface" {}
+Connect "ss" "" "aL" "surfaceshader""#,
+                attrs.join(" ")
+            );
+            let nsi = planes(&left, &lambert("matR", "aR", 0.5), &layer("ci", "shader", "Ci"), &path)
+                .replace("\"oversampling\" \"int\" 1 256", "\"oversampling\" \"int\" 1 4");
+            let mut s = Session::new(&nsi);
+            s.frame();
+            let img = read(&path);
+            for c in ["ci.R", "ci.G", "ci.B"] {
+                prop_assert!(channel(&img, c).iter().all(|x| x.is_finite() && *x >= 0.0));
+            }
+            // The frame did render: the lambert plane beside it shows its albedo (±20% at
+            // 4 samples).
+            let right = mean_columns(channel(&img, "ci.G"), 24, RIGHT.0, RIGHT.1);
+            prop_assert!((right - 0.5).abs() < 0.1, "right plane {}", right);
+        }
+    }
+}
