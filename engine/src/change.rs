@@ -8,6 +8,8 @@ pub struct ChangeReport {
     pub commands_applied: usize,
     pub nodes_created: usize,
     pub nodes_deleted: usize,
+    /// Nodes given a new handle (instance paths show it in the next snapshot).
+    pub nodes_renamed: usize,
     pub connections_changed: usize,
     pub attributes_changed: usize,
     /// Path nodes created or removed (one per instance of a node).

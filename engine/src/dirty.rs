@@ -16,6 +16,7 @@ pub struct Dirty {
     pub geometry: BTreeSet<Entity>,
     pub shaders: BTreeSet<Entity>,
     pub created: usize,
+    pub renamed: usize,
     pub deleted: usize,
     pub attributes_changed: usize,
     pub connections_changed: usize,

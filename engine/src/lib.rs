@@ -47,6 +47,9 @@ struct Caches {
     geometry: HashMap<Entity, GeometryState>,
     /// Per network root: bumped whenever a shader node or connection of its network changed.
     network_revision: HashMap<Entity, u64>,
+    /// Per path: its handles from `.root` and their hash (the instance id). A path's
+    /// entities never change; only a rename changes their handles, and clears this.
+    path_handles: HashMap<paths::PathId, (Arc<[nodal_nsi::NsiStr]>, u32)>,
 }
 
 /// The last decode of a reachable geometry, with revisions that tell a renderer what to

@@ -145,6 +145,8 @@ impl Engine {
         if let Some(mut n) = self.world.get_mut::<Node>(e) {
             n.handle = to.clone();
         }
+        self.caches.path_handles.clear();
+        dirty.renamed += 1;
         // Handles appear in resolved results only through entities; shaders may name other
         // nodes by handle (spaces), so their networks are recompiled.
         for l in outgoing(&self.world, e, None) {

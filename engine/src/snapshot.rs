@@ -140,9 +140,23 @@ impl Engine {
         let mut index: HashMap<Entity, usize> = HashMap::new();
         let mut instances = Vec::new();
         let mut views = Vec::new();
+        // Handle paths are kept between snapshots: building them is most of a snapshot of
+        // many instances.
+        let mut handles = std::mem::take(&mut self.caches.path_handles);
+        let mut seen = Vec::new();
         for (id, node) in &self.paths.nodes {
             let ty = self.type_of(node.entity).cloned();
             let Some(ty) = ty else { continue };
+            let handle_path = || {
+                let path: Arc<[NsiStr]> = self
+                    .paths
+                    .chain(id)
+                    .iter()
+                    .map(|(e, _)| self.handle_of(*e))
+                    .collect();
+                let pid = path_id(&path);
+                (path, pid)
+            };
             if ty.is_geometry() {
                 let Some(GeometryState {
                     decl: Ok(decl),
@@ -167,26 +181,18 @@ impl Engine {
                     });
                     geometries.len() - 1
                 });
-                let path: Arc<[NsiStr]> = self
-                    .paths
-                    .chain(id)
-                    .iter()
-                    .map(|(e, _)| self.handle_of(*e))
-                    .collect();
+                let (path, pid) = handles.entry(id).or_insert_with(handle_path).clone();
+                seen.push(id);
                 instances.push(InstanceRecord {
-                    id: path_id(&path),
+                    id: pid,
                     path,
                     geometry: g,
                     world: node.world.clone(),
                     attributes: node.attrs.clone(),
                 });
             } else if ty.is_camera() {
-                let path: Arc<[NsiStr]> = self
-                    .paths
-                    .chain(id)
-                    .iter()
-                    .map(|(e, _)| self.handle_of(*e))
-                    .collect();
+                let (path, _) = handles.entry(id).or_insert_with(handle_path).clone();
+                seen.push(id);
                 for s in incoming(&self.world, node.entity, Some(b"screens")) {
                     let layers = incoming(&self.world, s.from, Some(b"outputlayers"))
                         .into_iter()
@@ -210,6 +216,11 @@ impl Engine {
                 }
             }
         }
+        if handles.len() > seen.len() {
+            let live: std::collections::HashSet<_> = seen.into_iter().collect();
+            handles.retain(|k, _| live.contains(k));
+        }
+        self.caches.path_handles = handles;
         let mut unviewed_screens = Vec::new();
         let mut q = self.world.query::<(Entity, &crate::node::Node)>();
         for (e, n) in q.iter(&self.world) {

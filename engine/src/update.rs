@@ -41,6 +41,7 @@ impl Caches {
 impl Engine {
     pub(crate) fn update(&mut self, dirty: Dirty, report: &mut ChangeReport) {
         report.nodes_created = dirty.created;
+        report.nodes_renamed = dirty.renamed;
         report.nodes_deleted = dirty.deleted;
         report.attributes_changed = dirty.attributes_changed;
         report.connections_changed = dirty.connections_changed;
