@@ -2,7 +2,7 @@
 //! transforms, vector math and derivatives.
 
 use super::build::GroupError;
-use super::inst::{IOp, Inst, MatSrc, TripleKind};
+use super::inst::{Elem, File, IOp, Inst, MatSrc, TripleKind};
 use super::layout::{Class, Slot};
 use super::lower::Lowerer;
 use crate::oso::Opcode;
@@ -294,6 +294,16 @@ impl Lowerer<'_> {
         idx: u32,
         op: u32,
     ) -> Result<(), GroupError> {
+        // The array is `arr`; a Set overrides `src` with the value's register.
+        let elem = |file: File, dst: u32, arr: &Slot| Elem {
+            file,
+            dst,
+            src: arr.off,
+            comps: arr.comps,
+            len: arr.len,
+            idx,
+            op,
+        };
         match (s.class, d.class) {
             (Class::Float, Class::Float) => self.emit(Inst::GetF {
                 dst: d.f(),
@@ -303,40 +313,16 @@ impl Lowerer<'_> {
                 idx,
                 op,
             }),
-            (Class::Int, Class::Int) => self.emit(Inst::GetI {
-                dst: d.off,
-                src: s.off,
-                comps: s.comps,
-                len: s.len,
-                idx,
-                op,
-            }),
+            (Class::Int, Class::Int) => self.emit(Inst::Get(elem(File::Int, d.off, &s))),
             (Class::Int, Class::Float) => {
                 let t = self.tmp_i(s.comps);
-                self.emit(Inst::GetI {
-                    dst: t,
-                    src: s.off,
-                    comps: s.comps,
-                    len: s.len,
-                    idx,
-                    op,
-                });
+                self.emit(Inst::Get(elem(File::Int, t, &s)));
                 self.emit(Inst::IntToFloat { dst: d.f(), src: t });
             }
-            (Class::Str, Class::Str) => self.emit(Inst::GetS {
-                dst: d.off,
-                src: s.off,
-                len: s.len,
-                idx,
-                op,
-            }),
-            (Class::Closure, Class::Closure) => self.emit(Inst::GetC {
-                dst: d.off,
-                src: s.off,
-                len: s.len,
-                idx,
-                op,
-            }),
+            (Class::Str, Class::Str) => self.emit(Inst::Get(elem(File::Str, d.off, &s))),
+            (Class::Closure, Class::Closure) => {
+                self.emit(Inst::Get(elem(File::Closure, d.off, &s)))
+            }
             _ => return Err(self.err(pc, "array element of another type")),
         }
         Ok(())
@@ -350,6 +336,16 @@ impl Lowerer<'_> {
         v: Slot,
         op: u32,
     ) -> Result<(), GroupError> {
+        // The array is `arr`; a Set overrides `src` with the value's register.
+        let elem = |file: File, dst: u32, arr: &Slot| Elem {
+            file,
+            dst,
+            src: arr.off,
+            comps: arr.comps,
+            len: arr.len,
+            idx,
+            op,
+        };
         match (d.class, v.class) {
             (Class::Float, Class::Float | Class::Int) => {
                 let mut src = self.fl(pc, v)?;
@@ -367,14 +363,10 @@ impl Lowerer<'_> {
                     op,
                 });
             }
-            (Class::Int, Class::Int) => self.emit(Inst::SetI {
-                dst: d.off,
+            (Class::Int, Class::Int) => self.emit(Inst::Set(Elem {
                 src: v.off,
-                comps: d.comps,
-                len: d.len,
-                idx,
-                op,
-            }),
+                ..elem(File::Int, d.off, &d)
+            })),
             (Class::Int, Class::Float) => {
                 let t = self.tmp_i(1);
                 self.emit(Inst::FloatToInt {
@@ -382,29 +374,20 @@ impl Lowerer<'_> {
                     src: v.f(),
                     n: 1,
                 });
-                self.emit(Inst::SetI {
-                    dst: d.off,
+                self.emit(Inst::Set(Elem {
                     src: t,
                     comps: 1,
-                    len: d.len,
-                    idx,
-                    op,
-                });
+                    ..elem(File::Int, d.off, &d)
+                }));
             }
-            (Class::Str, Class::Str) => self.emit(Inst::SetS {
-                dst: d.off,
+            (Class::Str, Class::Str) => self.emit(Inst::Set(Elem {
                 src: v.off,
-                len: d.len,
-                idx,
-                op,
-            }),
-            (Class::Closure, Class::Closure) => self.emit(Inst::SetC {
-                dst: d.off,
+                ..elem(File::Str, d.off, &d)
+            })),
+            (Class::Closure, Class::Closure) => self.emit(Inst::Set(Elem {
                 src: v.off,
-                len: d.len,
-                idx,
-                op,
-            }),
+                ..elem(File::Closure, d.off, &d)
+            })),
             _ => return Err(self.err(pc, "array element of another type")),
         }
         Ok(())

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use super::access::{D, get, getd, putd};
 use super::build::ShaderGroup;
 use super::globals::{MessageKind, ServicesShim, ShaderGlobals};
-use super::inst::{Cmp, Inst};
+use super::inst::{Cmp, File, Inst};
 use super::layout::{F, Regs};
 use super::strings::{ShadeStrings, StrId};
 use crate::closure::{ClosureArena, ClosureRef};
@@ -196,73 +196,20 @@ impl ShadingContext {
                     putd(&mut r.f, dst.comp(k * comps + c), 0, v);
                 }
             }
-            Inst::GetI {
-                dst,
-                src,
-                comps,
-                len,
-                idx,
-                op,
-            } => {
-                let k = self.index(g, svc, *idx, *len, *op);
-                let s = (*src + k * comps) as usize;
-                self.regs
-                    .i
-                    .copy_within(s..s + *comps as usize, *dst as usize);
-            }
-            Inst::SetI {
-                dst,
-                src,
-                comps,
-                len,
-                idx,
-                op,
-            } => {
-                let k = self.index(g, svc, *idx, *len, *op);
-                let s = *src as usize;
-                self.regs
-                    .i
-                    .copy_within(s..s + *comps as usize, (*dst + k * comps) as usize);
-            }
-            Inst::GetS {
-                dst,
-                src,
-                len,
-                idx,
-                op,
-            } => {
-                let k = self.index(g, svc, *idx, *len, *op);
-                self.regs.s[*dst as usize] = self.regs.s[(*src + k) as usize];
-            }
-            Inst::SetS {
-                dst,
-                src,
-                len,
-                idx,
-                op,
-            } => {
-                let k = self.index(g, svc, *idx, *len, *op);
-                self.regs.s[(*dst + k) as usize] = self.regs.s[*src as usize];
-            }
-            Inst::GetC {
-                dst,
-                src,
-                len,
-                idx,
-                op,
-            } => {
-                let k = self.index(g, svc, *idx, *len, *op);
-                self.regs.c[*dst as usize] = self.regs.c[(*src + k) as usize];
-            }
-            Inst::SetC {
-                dst,
-                src,
-                len,
-                idx,
-                op,
-            } => {
-                let k = self.index(g, svc, *idx, *len, *op);
-                self.regs.c[(*dst + k) as usize] = self.regs.c[*src as usize];
+            Inst::Get(e) | Inst::Set(e) => {
+                let k = self.index(g, svc, e.idx, e.len, e.op);
+                let at = k * e.comps;
+                // Get reads element k of src; Set writes element k of dst.
+                let (from, to) = match inst {
+                    Inst::Get(_) => (e.src + at, e.dst),
+                    _ => (e.src, e.dst + at),
+                };
+                let (from, to, n) = (from as usize, to as usize, e.comps as usize);
+                match e.file {
+                    File::Int => self.regs.i.copy_within(from..from + n, to),
+                    File::Str => self.regs.s.copy_within(from..from + n, to),
+                    File::Closure => self.regs.c.copy_within(from..from + n, to),
+                }
             }
             _ => self.geometry(g, inst, sg, svc),
         }

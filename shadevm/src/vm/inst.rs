@@ -203,6 +203,27 @@ pub struct GetAttr {
     pub dst: Val,
 }
 
+/// The register file of an element access other than floats.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum File {
+    Int,
+    Str,
+    Closure,
+}
+
+/// An array element access: element `idx` (an int register, clamped to `0..len`) of
+/// `comps` values.
+#[derive(Copy, Clone, Debug)]
+pub struct Elem {
+    pub file: File,
+    pub dst: u32,
+    pub src: u32,
+    pub comps: u32,
+    pub len: u32,
+    pub idx: u32,
+    pub op: u32,
+}
+
 #[derive(Clone, Debug)]
 pub enum Inst {
     Jump(u32),
@@ -326,50 +347,10 @@ pub enum Inst {
         idx: u32,
         op: u32,
     },
-    GetI {
-        dst: u32,
-        src: u32,
-        comps: u32,
-        len: u32,
-        idx: u32,
-        op: u32,
-    },
-    SetI {
-        dst: u32,
-        src: u32,
-        comps: u32,
-        len: u32,
-        idx: u32,
-        op: u32,
-    },
-    GetS {
-        dst: u32,
-        src: u32,
-        len: u32,
-        idx: u32,
-        op: u32,
-    },
-    SetS {
-        dst: u32,
-        src: u32,
-        len: u32,
-        idx: u32,
-        op: u32,
-    },
-    GetC {
-        dst: u32,
-        src: u32,
-        len: u32,
-        idx: u32,
-        op: u32,
-    },
-    SetC {
-        dst: u32,
-        src: u32,
-        len: u32,
-        idx: u32,
-        op: u32,
-    },
+    /// `dst = src[idx]` in a non-float register file (`comps` values per element).
+    Get(Elem),
+    /// `dst[idx] = src` in a non-float register file.
+    Set(Elem),
 
     Dot {
         dst: F,
