@@ -21,6 +21,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+mod mesh_support;
+
+use mesh_support::Mesh;
+
 // --- Running scenes ------------------------------------------------------------------
 
 /// An engine and a renderer kept across frames, with every diagnostic collected.
@@ -294,113 +298,6 @@ impl Scene {
 
     fn text(&self) -> &str {
         &self.0
-    }
-}
-
-/// Polygons as NSI takes them (`P.indices` into `points`).
-struct Mesh {
-    nvertices: Vec<i32>,
-    points: Vec<DVec3>,
-    indices: Vec<i32>,
-}
-
-impl Mesh {
-    /// Polygons given by their corners, each counter-clockwise seen from its front.
-    fn polygons(faces: &[Vec<DVec3>]) -> Mesh {
-        let mut m = Mesh {
-            nvertices: Vec::new(),
-            points: Vec::new(),
-            indices: Vec::new(),
-        };
-        for f in faces {
-            m.nvertices.push(f.len() as i32);
-            for p in f {
-                m.indices.push(m.points.len() as i32);
-                m.points.push(*p);
-            }
-        }
-        m
-    }
-
-    /// The rectangle [x0, x1] × [y0, y1] in the plane z, facing +z.
-    fn rect([x0, y0]: [f64; 2], [x1, y1]: [f64; 2], z: f64) -> Mesh {
-        Mesh::polygons(&[vec![
-            DVec3::new(x0, y0, z),
-            DVec3::new(x1, y0, z),
-            DVec3::new(x1, y1, z),
-            DVec3::new(x0, y1, z),
-        ]])
-    }
-
-    /// The same mesh with every point through `m`.
-    fn transformed(mut self, m: DMat4) -> Mesh {
-        for p in &mut self.points {
-            *p = m.transform_point3(*p);
-        }
-        self
-    }
-
-    /// A UV sphere of radius `r` about the origin, poles on ±z, every vertex on the
-    /// sphere: `lon` segments around, `lat` bands from pole to pole (fans at the poles).
-    /// Faces are counter-clockwise seen from outside.
-    fn uv_sphere(r: f64, lon: usize, lat: usize) -> Mesh {
-        use std::f64::consts::{PI, TAU};
-        let mut points = vec![DVec3::new(0.0, 0.0, r)];
-        for k in 1..lat {
-            let theta = PI * k as f64 / lat as f64;
-            for j in 0..lon {
-                let phi = TAU * j as f64 / lon as f64;
-                points.push(
-                    r * DVec3::new(
-                        theta.sin() * phi.cos(),
-                        theta.sin() * phi.sin(),
-                        theta.cos(),
-                    ),
-                );
-            }
-        }
-        points.push(DVec3::new(0.0, 0.0, -r));
-        let south = (points.len() - 1) as i32;
-        let ring = |k: usize, j: usize| (1 + (k - 1) * lon + j % lon) as i32;
-        let (mut nvertices, mut indices) = (Vec::new(), Vec::new());
-        for j in 0..lon {
-            nvertices.push(3);
-            indices.extend([0, ring(1, j), ring(1, j + 1)]);
-        }
-        for k in 1..lat - 1 {
-            for j in 0..lon {
-                nvertices.push(4);
-                indices.extend([
-                    ring(k, j),
-                    ring(k + 1, j),
-                    ring(k + 1, j + 1),
-                    ring(k, j + 1),
-                ]);
-            }
-        }
-        for j in 0..lon {
-            nvertices.push(3);
-            indices.extend([south, ring(lat - 1, j + 1), ring(lat - 1, j)]);
-        }
-        Mesh {
-            nvertices,
-            points,
-            indices,
-        }
-    }
-
-    /// The smallest distance from the origin to the plane of a face: the inscribed ball
-    /// of a convex mesh about the origin.
-    fn inradius(&self) -> f64 {
-        let mut at = 0;
-        let mut r = f64::INFINITY;
-        for &n in &self.nvertices {
-            let p = |i: usize| self.points[self.indices[at + i] as usize];
-            let normal = (p(1) - p(0)).cross(p(2) - p(0)).normalize();
-            r = r.min(normal.dot(p(0)).abs());
-            at += n as usize;
-        }
-        r
     }
 }
 

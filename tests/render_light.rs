@@ -17,6 +17,7 @@
 //! discarded with a warning) and that every pixel is finite.
 
 mod light_support;
+mod mesh_support;
 
 use glam::{DMat4, DVec3};
 use light_support::*;
