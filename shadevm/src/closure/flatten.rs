@@ -269,14 +269,8 @@ impl ClosureArena {
                 break;
             }
             budget -= 1;
-            match self.node(r) {
-                None => {}
-                Some(NodeView::Mul { weight, child }) => stack.push((child, w * weight)),
-                // b first so that a is processed first: lobe order follows the source.
-                Some(NodeView::Add { a, b }) => {
-                    stack.push((b, w));
-                    stack.push((a, w));
-                }
+            match self.step(r, w, &mut stack) {
+                None | Some(NodeView::Mul { .. } | NodeView::Add { .. }) => {}
                 Some(NodeView::Component {
                     id,
                     weight,
@@ -505,6 +499,27 @@ impl ClosureArena {
         }
     }
 
+    /// One step of the iterative walks: a product or a sum pushes its children (a sum's
+    /// second first, so that lobes come out in source order); the node is returned for the
+    /// caller to handle components.
+    fn step(
+        &self,
+        r: ClosureRef,
+        w: Vec3,
+        stack: &mut Vec<(ClosureRef, Vec3)>,
+    ) -> Option<NodeView<'_>> {
+        let node = self.node(r)?;
+        match node {
+            NodeView::Mul { weight, child } => stack.push((child, w * weight)),
+            NodeView::Add { a, b } => {
+                stack.push((b, w));
+                stack.push((a, w));
+            }
+            NodeView::Component { .. } => {}
+        }
+        Some(node)
+    }
+
     /// testrender's `evaluate_layer_opacity`, iteratively (see the module docs).
     fn opacity(
         &self,
@@ -529,13 +544,8 @@ impl ClosureArena {
                 break;
             }
             *budget -= 1;
-            match self.node(r) {
-                None => {}
-                Some(NodeView::Mul { weight, child }) => stack.push((child, w * weight)),
-                Some(NodeView::Add { a, b }) => {
-                    stack.push((b, w));
-                    stack.push((a, w));
-                }
+            match self.step(r, w, &mut stack) {
+                None | Some(NodeView::Mul { .. } | NodeView::Add { .. }) => {}
                 Some(NodeView::Component {
                     id,
                     weight,
