@@ -105,12 +105,26 @@ pub(crate) fn bits_to_01(bits: u32) -> f32 {
     bits as f32 * FACTOR
 }
 
+/// `x.floor()`, bit for bit, without the libm call the baseline x86-64 target makes for it
+/// (`roundss` needs SSE4.1): it runs for every coordinate of every noise.
+#[inline]
+pub(crate) fn floor(x: f32) -> f32 {
+    // Every float of magnitude 2^23 or more is an integer; NaN stays NaN.
+    if x.abs() >= 8_388_608.0 || x.is_nan() {
+        return x;
+    }
+    let t = (x as i32) as f32;
+    let f = if t > x { t - 1.0 } else { t };
+    // A floor has its argument's sign (floor(-0.0) is -0.0, floor(0.5) is +0.0).
+    f.copysign(x)
+}
+
 /// `(int)floorf(x)` as x86 computes it (`cvttss2si`): a floor outside the `i32` range, and
 /// NaN, give `i32::MIN`. OSL's cell noise of a huge or NaN coordinate is defined by this on
 /// the platforms its references come from.
 #[inline]
 pub(crate) fn ifloor(x: f32) -> i32 {
-    let f = x.floor();
+    let f = floor(x);
     if (-2_147_483_648.0..2_147_483_648.0).contains(&f) {
         f as i32
     } else {
@@ -126,7 +140,7 @@ pub(crate) fn ifloor(x: f32) -> i32 {
 /// In range this is exactly OSL's `x - (float)ifloor(x)`.
 #[inline]
 pub(crate) fn floorfrac(x: f32) -> (i32, f32) {
-    let f = x.floor();
+    let f = floor(x);
     if (-2_147_483_648.0..2_147_483_648.0).contains(&f) {
         (f as i32, x - f)
     } else {
@@ -200,6 +214,45 @@ mod tests {
         assert_eq!(bits_to_01(0), 0.0);
         assert_eq!(bits_to_01(u32::MAX), 1.0);
         assert_eq!(bits_to_01(1 << 31), 0.5);
+    }
+
+    #[test]
+    fn floor_equals_libms_bit_for_bit() {
+        let mut x = 0x9e37_79b9_u32;
+        let mut samples = vec![
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            0.999_999_94,
+            -0.999_999_94,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            -8_388_609.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            1.0e-45,
+            -1.0e-45,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        for _ in 0..100_000 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            samples.push(f32::from_bits(x));
+            // Also values of a noise's usual magnitude.
+            samples.push((x as i32) as f32 / 65_536.0);
+        }
+        for v in samples {
+            assert_eq!(floor(v).to_bits(), v.floor().to_bits(), "{v:e}");
+        }
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! is 1 for Perlin noise (its integer conversion saturates) but, for cell and hash noise,
 //! makes the wrapped coordinate NaN, as OSL's float arithmetic does.
 
-use super::hash::{ifloor, inthash1, inthash2, inthash3, inthash4};
+use super::hash::{ifloor, inthash};
 
 /// The lattice a Perlin noise hashes its corners on: unbounded, or wrapped per axis.
 #[derive(Clone, Copy, Debug)]
@@ -33,29 +33,23 @@ impl Lattice {
         }
     }
 
-    #[inline]
-    pub(crate) fn hash1(&self, x: i32) -> u32 {
-        inthash1(self.wrap(0, x))
-    }
-
-    #[inline]
-    pub(crate) fn hash2(&self, x: i32, y: i32) -> u32 {
-        inthash2(self.wrap(0, x), self.wrap(1, y))
-    }
-
-    #[inline]
-    pub(crate) fn hash3(&self, x: i32, y: i32, z: i32) -> u32 {
-        inthash3(self.wrap(0, x), self.wrap(1, y), self.wrap(2, z))
-    }
-
-    #[inline]
-    pub(crate) fn hash4(&self, x: i32, y: i32, z: i32, w: i32) -> u32 {
-        inthash4(
-            self.wrap(0, x),
-            self.wrap(1, y),
-            self.wrap(2, z),
-            self.wrap(3, w),
-        )
+    /// The hashes of the `2^N` corners of `cell` (`K` = 2^N; corner `k` steps axis `d` by
+    /// one when bit `d` of `k` is set). Each axis is wrapped once, not once per corner.
+    #[inline(always)]
+    pub(crate) fn corner_hashes<const N: usize, const K: usize>(&self, cell: [i32; N]) -> [u32; K] {
+        let mut edges = [[0u32; 2]; N];
+        for (d, e) in edges.iter_mut().enumerate() {
+            *e = [self.wrap(d, cell[d]), self.wrap(d, cell[d].wrapping_add(1))];
+        }
+        let mut hashes = [0u32; K];
+        for (k, h) in hashes.iter_mut().enumerate() {
+            let mut words = [0u32; N];
+            for (d, w) in words.iter_mut().enumerate() {
+                *w = edges[d][(k >> d) & 1];
+            }
+            *h = inthash(&words);
+        }
+        hashes
     }
 }
 

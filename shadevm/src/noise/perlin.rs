@@ -109,8 +109,7 @@ pub(crate) fn perlin<T: Scalar>(p: &[T], lattice: &Lattice, n: usize) -> [T; 3] 
 fn perlin1<T: Scalar>(x: T, lat: &Lattice, n: usize) -> [T; 3] {
     let (xi, fx) = split(x);
     let u = fade(fx);
-    let h0 = lat.hash1(xi);
-    let h1 = lat.hash1(xi.wrapping_add(1));
+    let [h0, h1] = lat.corner_hashes([xi]);
     let fx1 = fx - 1.0;
     components(n, |c| {
         lerp(grad1(byte(h0, c), fx), grad1(byte(h1, c), fx1), u) * SCALE1
@@ -121,11 +120,7 @@ fn perlin2<T: Scalar>(x: T, y: T, lat: &Lattice, n: usize) -> [T; 3] {
     let (xi, fx) = split(x);
     let (yi, fy) = split(y);
     let (u, v) = (fade(fx), fade(fy));
-    let (xi1, yi1) = (xi.wrapping_add(1), yi.wrapping_add(1));
-    let h00 = lat.hash2(xi, yi);
-    let h10 = lat.hash2(xi1, yi);
-    let h01 = lat.hash2(xi, yi1);
-    let h11 = lat.hash2(xi1, yi1);
+    let [h00, h10, h01, h11] = lat.corner_hashes([xi, yi]);
     let (fx1, fy1) = (fx - 1.0, fy - 1.0);
     components(n, |c| {
         let g00 = grad2(byte(h00, c), fx, fy);
@@ -141,13 +136,9 @@ fn perlin3<T: Scalar>(x: T, y: T, z: T, lat: &Lattice, n: usize) -> [T; 3] {
     let (yi, fy) = split(y);
     let (zi, fz) = split(z);
     let (u, v, w) = (fade(fx), fade(fy), fade(fz));
-    let cell = [xi, yi, zi];
     let frac = [fx, fy, fz];
     // hash[k] for corner k = x + 2y + 4z.
-    let hash: [u32; 8] = std::array::from_fn(|k| {
-        let [cx, cy, cz] = corner(cell, k);
-        lat.hash3(cx, cy, cz)
-    });
+    let hash: [u32; 8] = lat.corner_hashes([xi, yi, zi]);
     components(n, |c| {
         let g: [T; 8] = std::array::from_fn(|k| {
             let [rx, ry, rz] = offsets(frac, k);
@@ -167,10 +158,7 @@ fn perlin4<T: Scalar>(p: [T; 4], lat: &Lattice, n: usize) -> [T; 3] {
     let frac = split4.map(|(_, f)| f);
     let [u, v, t, s] = frac.map(fade);
     // hash[k] for corner k = x + 2y + 4z + 8w.
-    let hash: [u32; 16] = std::array::from_fn(|k| {
-        let [cx, cy, cz, cw] = corner(cell, k);
-        lat.hash4(cx, cy, cz, cw)
-    });
+    let hash: [u32; 16] = lat.corner_hashes(cell);
     components(n, |c| {
         let g: [T; 16] = std::array::from_fn(|k| {
             let [rx, ry, rz, rw] = offsets(frac, k);
@@ -191,12 +179,6 @@ fn perlin4<T: Scalar>(p: [T; 4], lat: &Lattice, n: usize) -> [T; 3] {
         };
         r * SCALE4
     })
-}
-
-/// Lattice corner `k` of the cell: bit `d` of `k` steps axis `d` by one.
-#[inline]
-fn corner<const N: usize>(cell: [i32; N], k: usize) -> [i32; N] {
-    std::array::from_fn(|d| cell[d].wrapping_add(((k >> d) & 1) as i32))
 }
 
 /// The offset from corner `k` to the point: `frac - 1` on the axes the corner steps.

@@ -101,7 +101,7 @@ pub fn unary(f: Un, x: f32) -> f32 {
             }
         }
         Un::Cbrt => x.cbrt(),
-        Un::Floor => x.floor(),
+        Un::Floor => crate::noise::floor(x),
         Un::Ceil => x.ceil(),
         Un::Round => x.round(),
         Un::Trunc => x.trunc(),
@@ -200,7 +200,7 @@ pub fn binary(f: Bin, a: f32, b: f32) -> f32 {
             if b == 0.0 {
                 0.0
             } else {
-                a - b * (a / b).floor()
+                a - b * crate::noise::floor(a / b)
             }
         }
         Bin::Pow => safe_pow(a, b),
