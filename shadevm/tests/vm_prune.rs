@@ -5,7 +5,7 @@ mod vm_harness;
 
 use nodal_shadevm::closure::ClosureRegistry;
 use nodal_shadevm::library;
-use nodal_shadevm::vm::{ConnectionSpec, LayerSpec, ShaderGroup};
+use nodal_shadevm::vm::{ConnectionSpec, LayerSpec, ParamValue, ShaderGroup, Value};
 use vm_harness::{grid, shade};
 
 fn network(prune: bool) -> ShaderGroup {
@@ -77,4 +77,22 @@ fn parameter_arithmetic_is_folded_at_build_time() {
         .arena()
         .describe(ctx.result_closure(&fixed), fixed.registry());
     assert!(text.starts_with("(0.8, 0.8, 0.8) * diffuse"), "{text}");
+}
+
+#[test]
+fn int_literals_read_as_floats_are_converted_at_build_time() {
+    // `above = x > 2; y = x + 2` with an int literal 2: two instructions, no conversion
+    // run per shade, and the same results for a fixed and for a given x.
+    let path = format!("{}/tests/oso/intliteral.oso", env!("CARGO_MANIFEST_DIR"));
+    let file = std::sync::Arc::new(nodal_shadevm::oso::load(&path).unwrap());
+    for (x, above, y) in [(None, 0, 2.5), (Some(3.0), 1, 5.0)] {
+        let values = x
+            .map(|x| vec![("x".to_string(), ParamValue::Float(vec![x]))])
+            .unwrap_or_default();
+        let g = ShaderGroup::single(file.clone(), values, ClosureRegistry::standard()).unwrap();
+        assert_eq!(g.instruction_count(), 2);
+        let (ctx, _) = shade(&g, &grid(0, 0, 2, 2));
+        assert_eq!(ctx.value(&g, 0, "above"), Some(Value::Int(vec![above])));
+        assert_eq!(ctx.value(&g, 0, "y"), Some(Value::Float(vec![y])));
+    }
 }

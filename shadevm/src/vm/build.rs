@@ -477,6 +477,9 @@ impl<'a> Builder<'a> {
             layers[l].code = start..code.len() as u32;
         }
 
+        for inst in code.iter_mut().chain(conns.iter_mut().map(|c| &mut c.copy)) {
+            *inst = inst.clone().specialised();
+        }
         let eager = (0..n as u32 - 1)
             .filter(|l| !conns.iter().any(|c| c.src_layer == *l))
             .collect();

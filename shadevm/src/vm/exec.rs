@@ -122,24 +122,24 @@ impl ShadingContext {
                 Inst::UseParam { conn } => {
                     let c = &g.conns[*conn as usize];
                     self.run_layer(g, c.src_layer as usize, sg, svc);
-                    self.simple(g, &c.copy, sg, svc);
+                    self.step(g, &c.copy, sg, svc);
                 }
-                other => self.simple(g, other, sg, svc),
+                other => self.step(g, other, sg, svc),
             }
         }
     }
 
-    /// Every instruction but control flow.
-    pub(crate) fn simple(
-        &mut self,
-        g: &ShaderGroup,
-        inst: &Inst,
-        sg: &ShaderGlobals,
-        svc: &ServicesShim<'_>,
-    ) {
-        if super::exec_pure::pure(&mut self.regs, inst) {
-            return;
+    /// Every instruction but control flow. The register-only ones, most of a shade, run
+    /// here in the loop; the rest go through the handlers' chain.
+    #[inline(always)]
+    fn step(&mut self, g: &ShaderGroup, inst: &Inst, sg: &ShaderGlobals, svc: &ServicesShim<'_>) {
+        if !super::exec_pure::pure(&mut self.regs, inst) {
+            self.simple(g, inst, sg, svc);
         }
+    }
+
+    /// Instructions that are neither control flow nor pure.
+    fn simple(&mut self, g: &ShaderGroup, inst: &Inst, sg: &ShaderGlobals, svc: &ServicesShim<'_>) {
         let r = &mut self.regs;
         match inst {
             Inst::Jump(_) | Inst::JumpIfZero { .. } | Inst::Exit | Inst::UseParam { .. } => {

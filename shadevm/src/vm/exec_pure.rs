@@ -12,7 +12,9 @@ pub(crate) fn is_pure(inst: &Inst) -> bool {
     matches!(
         inst,
         Inst::Unary { .. }
+            | Inst::UnaryS { .. }
             | Inst::Binary { .. }
+            | Inst::BinaryS { .. }
             | Inst::Ternary { .. }
             | Inst::FTest { .. }
             | Inst::IUnary { .. }
@@ -22,14 +24,16 @@ pub(crate) fn is_pure(inst: &Inst) -> bool {
             | Inst::CmpF { .. }
             | Inst::CmpI { .. }
             | Inst::CopyF { .. }
+            | Inst::CopyF1 { .. }
             | Inst::Diag { .. }
             | Inst::CopyI { .. }
             | Inst::CopyS { .. }
     )
 }
 
-/// Runs `inst` if it is pure; `false` (and nothing done) otherwise.
-#[inline]
+/// Runs `inst` if it is pure; `false` (and nothing done) otherwise. Inlined into the
+/// interpreter's loop: a call per instruction costs as much as most of them do.
+#[inline(always)]
 pub(crate) fn pure(r: &mut Regs, inst: &Inst) -> bool {
     match inst {
         Inst::Unary { f, dst, a } => {
@@ -46,6 +50,13 @@ pub(crate) fn pure(r: &mut Regs, inst: &Inst) -> bool {
                 }
             }
         }
+        Inst::UnaryS { f, dst, a } => {
+            r.f[*dst as usize] = super::math::unary(*f, r.f[*a as usize]);
+        }
+        Inst::BinaryS { f, dst, a, b } => {
+            r.f[*dst as usize] = super::math::binary(*f, r.f[*a as usize], r.f[*b as usize]);
+        }
+        Inst::CopyF1 { dst, src } => r.f[*dst as usize] = r.f[*src as usize],
         Inst::Binary { f, dst, a, b } => {
             let ff = &mut r.f;
             if dst.dstride == 0 {

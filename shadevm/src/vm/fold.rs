@@ -10,6 +10,7 @@
 //! loop-carried values never count as singly written.
 
 use super::exec_pure::{is_pure, pure};
+use super::layout::Slot;
 use super::lower::Lowerer;
 use crate::oso::{SymKind, SymbolId};
 
@@ -26,6 +27,16 @@ impl Lowerer<'_> {
             SymKind::Temp | SymKind::Local => self.known.contains(&id.0),
             _ => false,
         }
+    }
+
+    /// Whether the storage `s` holds a value known at build time: every symbol it belongs
+    /// to is (and there is one).
+    pub fn is_known_slot(&self, s: Slot) -> bool {
+        let mut owners = (0..self.slots.len() as u32)
+            .map(SymbolId)
+            .filter(|id| self.slots[id.index()] == s)
+            .peekable();
+        owners.peek().is_some() && owners.all(|id| self.is_known(id))
     }
 
     /// Folds op `pc`, whose instructions start at `start`, when it qualifies.

@@ -257,6 +257,19 @@ pub enum Inst {
         b: F,
         c: F,
     },
+    /// [`Unary`](Inst::Unary) of one value without partials; operands are float registers.
+    UnaryS {
+        f: Un,
+        dst: u32,
+        a: u32,
+    },
+    /// [`Binary`](Inst::Binary) of one value without partials.
+    BinaryS {
+        f: Bin,
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
     FTest {
         f: FTest,
         dst: u32,
@@ -304,6 +317,11 @@ pub enum Inst {
     CopyF {
         dst: F,
         src: F,
+    },
+    /// [`CopyF`](Inst::CopyF) of one value without partials.
+    CopyF1 {
+        dst: u32,
+        src: u32,
     },
     /// A float times the identity.
     Diag {
@@ -515,4 +533,33 @@ pub enum Inst {
     },
     GetAttribute(Box<GetAttr>),
     Texture(Box<TextureOp>),
+}
+
+impl Inst {
+    /// The same instruction in a cheaper form where its operands allow one: most shading
+    /// arithmetic is on single floats without partials, which need neither the per-value
+    /// broadcast test nor the partials' bookkeeping of the general forms.
+    pub fn specialised(self) -> Inst {
+        let scalar = |dst: F| dst.n == 1 && !dst.has_derivs();
+        // With one destination value, every operand is read at its own offset (a one-value
+        // operand broadcasts, a wider one gives its first value).
+        match self {
+            Inst::Unary { f, dst, a } if scalar(dst) => Inst::UnaryS {
+                f,
+                dst: dst.off,
+                a: a.off,
+            },
+            Inst::Binary { f, dst, a, b } if scalar(dst) => Inst::BinaryS {
+                f,
+                dst: dst.off,
+                a: a.off,
+                b: b.off,
+            },
+            Inst::CopyF { dst, src } if scalar(dst) => Inst::CopyF1 {
+                dst: dst.off,
+                src: src.off,
+            },
+            other => other,
+        }
+    }
 }

@@ -368,6 +368,12 @@ impl<'a> Lowerer<'a> {
         match s.class {
             Class::Float => Ok(s.f()),
             Class::Int => {
+                if self.is_known_slot(s) {
+                    // Converted once, into the register image, rather than on every shade.
+                    let (o, n) = (s.off as usize, s.total() as usize);
+                    let v: Vec<f32> = self.regs.i[o..o + n].iter().map(|&i| i as f32).collect();
+                    return Ok(self.tmp_f_const(&v));
+                }
                 let t = self.tmp_f(s.total(), false);
                 self.emit(Inst::IntToFloat { dst: t, src: s.off });
                 Ok(t)
