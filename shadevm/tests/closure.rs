@@ -251,6 +251,68 @@ fn bad_arguments_give_null_not_panic() {
 }
 
 #[test]
+fn typed_components_equal_checked_ones() {
+    let r = reg();
+    let mut a = ClosureArena::new();
+    let cases: [(&str, Vec<ClosureArg>); 3] = [
+        ("diffuse", vec![N]),
+        (
+            "microfacet",
+            vec![
+                s("ggx"),
+                N,
+                t(1.0, 0.0, 0.0),
+                f(0.3),
+                f(0.3),
+                f(1.5),
+                ClosureArg::Int(0),
+            ],
+        ),
+        ("emission", vec![]),
+    ];
+    for (name, args) in &cases {
+        let w = Vec3::new(0.5, 1.0, 2.0);
+        let checked = a.component(id(name), w, args, &[]);
+        let typed = a.component_typed(id(name), w, args.iter().cloned());
+        assert!(!typed.is_null(), "{name}");
+        assert_eq!(a.describe(typed, &r), a.describe(checked, &r), "{name}");
+    }
+    assert!(a.component_typed(id("diffuse"), Vec3::ZERO, [N]).is_null());
+    assert_eq!(a.stats().rejected, 0);
+    // What does not fit is rejected and counted, and leaves no arguments behind.
+    let before = a.len();
+    assert!(a.component_typed(id("diffuse"), Vec3::ONE, []).is_null());
+    assert!(
+        a.component_typed(id("diffuse"), Vec3::ONE, [f(1.0)])
+            .is_null()
+    );
+    assert!(
+        a.component_typed(id("diffuse"), Vec3::ONE, [N, N])
+            .is_null()
+    );
+    assert!(a.component_typed(ClosureId(60000), Vec3::ONE, []).is_null());
+    // A closure argument this arena never made.
+    let mut other = ClosureArena::new();
+    let mut far = ClosureRef::NULL;
+    for _ in 0..20 {
+        let e = comp(&mut other, "emission", &[]);
+        far = other.add(far, e);
+    }
+    let stale = ClosureArg::Closure(far);
+    assert!(
+        a.component_typed(id("layer"), Vec3::ONE, [stale.clone(), stale])
+            .is_null()
+    );
+    assert_eq!(a.stats().rejected, 5);
+    assert_eq!(a.len(), before);
+    let d = a.component_typed(id("diffuse"), Vec3::ONE, [N]);
+    assert_eq!(
+        a.describe(d, &r),
+        "(1, 1, 1) * diffuse ((0, 0, 1), \"label\", \"\")"
+    );
+}
+
+#[test]
 fn weights_multiply_down_the_tree() {
     let mut a = ClosureArena::new();
     let r = reg();

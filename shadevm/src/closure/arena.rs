@@ -295,6 +295,55 @@ impl ClosureArena {
             }
         }
         self.stats.ignored_keywords += u32::from(ignored);
+        self.finish_component(id, weight, start, ignored)
+    }
+
+    /// [`component`](Self::component) without keywords, the positionals given in order and
+    /// already of the declared types (an int promoted for a float parameter) — what the VM
+    /// decoder checks once per group. They are written straight into the arena; arguments
+    /// that do not fit are still rejected, as `component` rejects them.
+    pub fn component_typed(
+        &mut self,
+        id: ClosureId,
+        weight: Vec3,
+        args: impl IntoIterator<Item = ClosureArg>,
+    ) -> ClosureRef {
+        if weight == Vec3::ZERO {
+            return ClosureRef::NULL;
+        }
+        let Some(decl) = self.registry.get(id) else {
+            self.stats.rejected += 1;
+            return ClosureRef::NULL;
+        };
+        let Ok(start) = u32::try_from(self.args.len()) else {
+            return ClosureRef::NULL;
+        };
+        let nodes_len = self.nodes.len();
+        self.args.extend(args);
+        let given = &self.args[start as usize..];
+        let fits = given.len() == decl.params.len()
+            && given.iter().zip(decl.params).all(|(a, &ty)| match a {
+                ClosureArg::Closure(c) => ty == ParamType::Closure && c.0 as usize <= nodes_len,
+                _ => a.param_type() == ty,
+            });
+        if !fits {
+            self.args.truncate(start as usize);
+            self.stats.rejected += 1;
+            return ClosureRef::NULL;
+        }
+        self.args
+            .extend(decl.keywords.iter().map(|&(_, ty)| ClosureArg::zero(ty)));
+        self.finish_component(id, weight, start, 0)
+    }
+
+    /// The node of a component whose arguments are in place from `start`.
+    fn finish_component(
+        &mut self,
+        id: ClosureId,
+        weight: Vec3,
+        start: u32,
+        ignored: u16,
+    ) -> ClosureRef {
         let r = self.push(Node::Comp {
             id,
             weight,

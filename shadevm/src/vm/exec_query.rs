@@ -9,7 +9,8 @@ use super::build::ShaderGroup;
 use super::exec::ShadingContext;
 use super::globals::{AttrDest, MessageKind, ServicesShim, ShaderGlobals, ray};
 use super::inst::{Inst, Message, NoiseOp, TextureOp, Val};
-use super::layout::F;
+use super::layout::{F, Regs};
+use super::strings::ShadeStrings;
 use crate::closure::{ClosureArg, ParamType};
 use crate::format::FormatArg;
 use crate::noise::{Dual2, NameSource, NoiseKind};
@@ -25,6 +26,20 @@ impl ShadingContext {
     ) {
         match inst {
             Inst::Noise(op) => self.noise(g, op, svc),
+            Inst::Closure(op) if op.keywords.is_empty() => {
+                let w = match op.weight {
+                    Some(w) => triple(&self.regs.f, w),
+                    None => Vec3::ONE,
+                };
+                let (regs, strings) = (&self.regs, &self.strings);
+                let args = op
+                    .args
+                    .iter()
+                    .zip(g.registry.decl(op.id).params)
+                    .map(|(v, ty)| closure_arg(regs, strings, g, *v, Some(*ty)));
+                let c = self.arena.component_typed(op.id, w, args);
+                self.regs.c[op.dst as usize] = c;
+            }
             Inst::Closure(op) => {
                 let w = match op.weight {
                     Some(w) => triple(&self.regs.f, w),
@@ -36,10 +51,13 @@ impl ShadingContext {
                 args.clear();
                 kws.clear();
                 for (v, ty) in op.args.iter().zip(decl.params.iter()) {
-                    args.push(self.closure_arg(g, *v, Some(*ty)));
+                    args.push(closure_arg(&self.regs, &self.strings, g, *v, Some(*ty)));
                 }
                 for (k, v) in op.keywords.iter() {
-                    kws.push((k.clone(), self.closure_arg(g, *v, None)));
+                    kws.push((
+                        k.clone(),
+                        closure_arg(&self.regs, &self.strings, g, *v, None),
+                    ));
                 }
                 let c = self.arena.component(op.id, w, &args, &kws);
                 self.regs.c[op.dst as usize] = c;
@@ -146,28 +164,6 @@ impl ShadingContext {
             Inst::GetAttribute(op) => self.getattribute(g, op, sg, svc),
             Inst::Texture(op) => self.texture(g, op, svc),
             other => unreachable!("instruction {other:?} has no handler"),
-        }
-    }
-
-    fn closure_arg(&self, g: &ShaderGroup, v: Val, ty: Option<ParamType>) -> ClosureArg {
-        let f = &self.regs.f;
-        match (v, ty) {
-            (Val::F { f: o, .. }, Some(ParamType::Triple)) => ClosureArg::Triple(triple(f, o)),
-            (Val::F { f: o, .. }, Some(ParamType::Int)) => ClosureArg::Int(get(f, o, 0) as i32),
-            (Val::F { f: o, .. }, None) if o.n == 3 => ClosureArg::Triple(get3(f, o)),
-            (Val::F { f: o, .. }, _) => ClosureArg::Float(get(f, o, 0)),
-            (Val::I { off, .. }, Some(ParamType::Float)) => {
-                ClosureArg::Float(self.regs.i[off as usize] as f32)
-            }
-            (Val::I { off, .. }, Some(ParamType::Triple)) => {
-                ClosureArg::Triple(Vec3::splat(self.regs.i[off as usize] as f32))
-            }
-            (Val::I { off, .. }, _) => ClosureArg::Int(self.regs.i[off as usize]),
-            (Val::S { off, .. }, _) => ClosureArg::Str(
-                self.strings
-                    .resolve_arc(&g.strings, self.regs.s[off as usize]),
-            ),
-            (Val::C { off, .. }, _) => ClosureArg::Closure(self.regs.c[off as usize]),
         }
     }
 
@@ -633,5 +629,34 @@ fn eval_d<Dm: crate::noise::Domain<Value = D>>(
             kind.eval(p)
         };
         [v, D::constant(0.0), D::constant(0.0)]
+    }
+}
+
+/// A closure argument from its register, converted to the parameter type `ty` (`None`: a
+/// keyword, typed by the value).
+fn closure_arg(
+    regs: &Regs,
+    strings: &ShadeStrings,
+    g: &ShaderGroup,
+    v: Val,
+    ty: Option<ParamType>,
+) -> ClosureArg {
+    let f = &regs.f;
+    match (v, ty) {
+        (Val::F { f: o, .. }, Some(ParamType::Triple)) => ClosureArg::Triple(triple(f, o)),
+        (Val::F { f: o, .. }, Some(ParamType::Int)) => ClosureArg::Int(get(f, o, 0) as i32),
+        (Val::F { f: o, .. }, None) if o.n == 3 => ClosureArg::Triple(get3(f, o)),
+        (Val::F { f: o, .. }, _) => ClosureArg::Float(get(f, o, 0)),
+        (Val::I { off, .. }, Some(ParamType::Float)) => {
+            ClosureArg::Float(regs.i[off as usize] as f32)
+        }
+        (Val::I { off, .. }, Some(ParamType::Triple)) => {
+            ClosureArg::Triple(Vec3::splat(regs.i[off as usize] as f32))
+        }
+        (Val::I { off, .. }, _) => ClosureArg::Int(regs.i[off as usize]),
+        (Val::S { off, .. }, _) => {
+            ClosureArg::Str(strings.resolve_arc(&g.strings, regs.s[off as usize]))
+        }
+        (Val::C { off, .. }, _) => ClosureArg::Closure(regs.c[off as usize]),
     }
 }
