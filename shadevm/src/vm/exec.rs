@@ -130,21 +130,48 @@ impl ShadingContext {
     }
 
     /// Every instruction but control flow. The register-only ones, most of a shade, run
-    /// here in the loop; the rest go through the handlers' chain.
+    /// here in the loop; the others go straight to their handler.
     #[inline(always)]
     fn step(&mut self, g: &ShaderGroup, inst: &Inst, sg: &ShaderGlobals, svc: &ServicesShim<'_>) {
-        if !super::exec_pure::pure(&mut self.regs, inst) {
-            self.simple(g, inst, sg, svc);
+        if super::exec_pure::pure(&mut self.regs, inst) {
+            return;
+        }
+        match inst {
+            Inst::CmpS { .. }
+            | Inst::CopyC { .. }
+            | Inst::NullC { .. }
+            | Inst::GetF { .. }
+            | Inst::SetF { .. }
+            | Inst::Get(_)
+            | Inst::Set(_) => self.simple(g, inst, svc),
+            Inst::Dot { .. }
+            | Inst::Cross { .. }
+            | Inst::Length { .. }
+            | Inst::Distance { .. }
+            | Inst::Normalize { .. }
+            | Inst::Luminance { .. }
+            | Inst::Blackbody { .. }
+            | Inst::MatMul { .. }
+            | Inst::MatDiv { .. }
+            | Inst::Determinant { .. }
+            | Inst::Transpose { .. }
+            | Inst::MatrixSpaces { .. }
+            | Inst::GetMatrix { .. }
+            | Inst::Transform { .. }
+            | Inst::TransformC { .. }
+            | Inst::Deriv { .. }
+            | Inst::FilterWidth { .. }
+            | Inst::Area { .. }
+            | Inst::CalculateNormal { .. }
+            | Inst::SurfaceArea { .. } => self.geometry(g, inst, sg, svc),
+            _ => self.query(g, inst, sg, svc),
         }
     }
 
-    /// Instructions that are neither control flow nor pure.
-    fn simple(&mut self, g: &ShaderGroup, inst: &Inst, sg: &ShaderGlobals, svc: &ServicesShim<'_>) {
+    /// Comparisons of strings, closure copies and array element accesses.
+    fn simple(&mut self, g: &ShaderGroup, inst: &Inst, svc: &ServicesShim<'_>) {
         let r = &mut self.regs;
         match inst {
-            Inst::Jump(_) | Inst::JumpIfZero { .. } | Inst::Exit | Inst::UseParam { .. } => {
-                unreachable!("control flow is handled by run_layer")
-            }
             Inst::CmpS { op, dst, a, b } => {
                 let (x, y) = (r.s[*a as usize], r.s[*b as usize]);
                 let v = match op {
@@ -211,7 +238,7 @@ impl ShadingContext {
                     File::Closure => self.regs.c.copy_within(from..from + n, to),
                 }
             }
-            _ => self.geometry(g, inst, sg, svc),
+            other => unreachable!("{other:?} is not dispatched here"),
         }
     }
 

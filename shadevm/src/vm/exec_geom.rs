@@ -259,7 +259,7 @@ impl ShadingContext {
                 }
             }
             Inst::SurfaceArea { dst } => put_plain(f, *dst, 0, sg.surfacearea),
-            _ => self.query(g, inst, sg, svc),
+            other => unreachable!("{other:?} is not dispatched here"),
         }
     }
 

@@ -633,7 +633,9 @@ fn eval_d<Dm: crate::noise::Domain<Value = D>>(
 }
 
 /// A closure argument from its register, converted to the parameter type `ty` (`None`: a
-/// keyword, typed by the value).
+/// keyword, typed by the value). Inlined: returned through memory, a value is stored in
+/// parts and reloaded whole, a store-forwarding stall per argument.
+#[inline(always)]
 fn closure_arg(
     regs: &Regs,
     strings: &ShadeStrings,
