@@ -40,8 +40,8 @@ mod simplex;
 use glam::Vec3;
 
 pub use dual::{Dual2, Scalar};
-pub use hash::hash_int;
 pub(crate) use hash::floor;
+pub use hash::hash_int;
 pub use names::{
     NameSource, NoiseError, NoiseKind, noise_by_name, pnoise_by_name, vnoise_by_name,
     vpnoise_by_name,
