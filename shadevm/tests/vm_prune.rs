@@ -8,7 +8,8 @@ use nodal_shadevm::library;
 use nodal_shadevm::vm::{ConnectionSpec, LayerSpec, ParamValue, ShaderGroup, Value};
 use vm_harness::{grid, shade};
 
-fn network(prune: bool) -> ShaderGroup {
+/// fbm's `Fout` feeding parameter `param` of library material `material` (given `values`).
+fn fed(material: &str, param: &str, values: Vec<(String, ParamValue)>, prune: bool) -> ShaderGroup {
     let layers = [
         LayerSpec {
             name: "noise".into(),
@@ -17,15 +18,15 @@ fn network(prune: bool) -> ShaderGroup {
         },
         LayerSpec {
             name: "mat".into(),
-            shader: library::get("lambert").unwrap(),
-            values: vec![],
+            shader: library::get(material).unwrap(),
+            values,
         },
     ];
     let conns = [ConnectionSpec {
         src_layer: "noise".into(),
         src_param: "Fout".into(),
         dst_layer: "mat".into(),
-        dst_param: "Kd".into(),
+        dst_param: param.into(),
     }];
     let build = if prune {
         ShaderGroup::build_pruned
@@ -33,6 +34,10 @@ fn network(prune: bool) -> ShaderGroup {
         ShaderGroup::build
     };
     build(&layers, &conns, ClosureRegistry::standard()).unwrap()
+}
+
+fn network(prune: bool) -> ShaderGroup {
+    fed("lambert", "Kd", vec![], prune)
 }
 
 #[test]
@@ -55,6 +60,48 @@ fn pruning_drops_unconnected_outputs_and_keeps_the_result() {
             .describe(b.result_closure(&pruned), pruned.registry());
         assert_eq!(ca, cb);
         assert_eq!(a.value(&full, 0, "Fout"), b.value(&pruned, 0, "Fout"));
+    }
+}
+
+#[test]
+fn lobes_weighted_by_a_fixed_zero_are_never_built() {
+    // standardsurface at its defaults (no metal, no transmission, opaque) with a varying
+    // roughness: the conductor, transmission and transparent() closures are weighted by
+    // zero. Pruned, they are not made at all; with metal and transmission given, they are.
+    for (values, dead) in [
+        (vec![], true),
+        (
+            vec![
+                ("metalness".to_string(), ParamValue::Float(vec![0.5])),
+                ("transmission".to_string(), ParamValue::Float(vec![0.25])),
+            ],
+            false,
+        ),
+    ] {
+        let full = fed(
+            "standardsurface",
+            "specular_roughness",
+            values.clone(),
+            false,
+        );
+        let pruned = fed("standardsurface", "specular_roughness", values, true);
+        let (nf, np) = (
+            full.layers()[1].instruction_count(),
+            pruned.layers()[1].instruction_count(),
+        );
+        assert_eq!(np + 10 < nf, dead, "{np} vs {nf}");
+        for (x, y) in [(0, 0), (3, 1), (7, 7)] {
+            let sg = grid(x, y, 8, 8);
+            let (a, _) = shade(&full, &sg);
+            let (b, _) = shade(&pruned, &sg);
+            let ca = a.arena().describe(a.result_closure(&full), full.registry());
+            let cb = b
+                .arena()
+                .describe(b.result_closure(&pruned), pruned.registry());
+            assert_eq!(ca, cb);
+            // The full group makes the three dead components and drops their products.
+            assert_eq!(b.arena().len() + 3 <= a.arena().len(), dead);
+        }
     }
 }
 

@@ -13,6 +13,7 @@ use std::sync::Arc;
 use super::inst::Inst;
 use super::layout::{Class, F, Regs, Slot};
 use super::lower::{Lowerer, OpOrigin};
+use super::prune::Folded;
 use super::strings::StringTable;
 use crate::closure::ClosureRegistry;
 use crate::oso::{BaseType, OsoFile, SymKind, Symbol, Values};
@@ -134,8 +135,9 @@ impl ShaderGroup {
 
     /// [`build`](Self::build) for a renderer: a layer that feeds others computes only what
     /// its connected outputs need (its other outputs are left at their defaults, so they
-    /// must not be read back). The entry layer and layers nothing is connected from run in
-    /// full.
+    /// must not be read back), the entry layer only its output parameters and the globals
+    /// it writes (`Ci`): its locals must not be read back either. Layers nothing is
+    /// connected from run in full.
     pub fn build_pruned(
         layers: &[LayerSpec],
         connections: &[ConnectionSpec],
@@ -280,6 +282,84 @@ impl<'a> Builder<'a> {
         Ok((sym, id.index(), index))
     }
 
+    /// Lowers layer `l` into `out`, only the ops `live` marks when given; returns what it
+    /// decided at build time.
+    fn lower_layer(
+        &self,
+        l: usize,
+        slots: &[Slot],
+        connected: &HashMap<u32, Vec<u32>>,
+        state: &HashMap<u32, i32>,
+        live: Option<Vec<bool>>,
+        out: &mut LayerOut<'_>,
+    ) -> Result<Folded, GroupError> {
+        let spec = &self.specs[l];
+        let file = &*spec.shader;
+        let mut low = Lowerer::new(
+            file,
+            l as u32,
+            &spec.name,
+            slots,
+            out.regs,
+            out.strings,
+            out.code,
+            out.origins,
+            connected,
+            state,
+            &self.registry,
+            out.warnings,
+        );
+        low.live = live;
+        low.fixed_params = file
+            .params()
+            .filter(|(id, sym)| {
+                let has_value = spec.values.iter().any(|(k, _)| *k == sym.name);
+                !connected.contains_key(&id.0)
+                    && (has_value || (file.flow.init(*id).is_none() && !is_interpolated(sym)))
+            })
+            .map(|(id, _)| id.0)
+            .collect();
+        for (id, sym) in file.params() {
+            let has_value = spec.values.iter().any(|(k, _)| *k == sym.name);
+            if has_value || connected.contains_key(&id.0) || sym.ty.is_struct() {
+                continue;
+            }
+            let section = file.flow.init(id);
+            if !is_interpolated(sym) {
+                if let Some(s) = section {
+                    low.section(&s.body)?;
+                }
+                continue;
+            }
+            // A primitive variable of the parameter's name wins over its default.
+            let found = low.tmp_i(1);
+            let name = low.const_s(&sym.name);
+            let slot = slots[id.index()];
+            low.emit(Inst::GetAttribute(Box::new(super::inst::GetAttr {
+                result: found,
+                object: None,
+                name,
+                index: None,
+                dst: slot_val(slot),
+            })));
+            if let Some(s) = section {
+                let missing = low.tmp_i(1);
+                let zero = low.const_i(0);
+                low.emit(Inst::CmpI {
+                    op: super::inst::Cmp::Eq,
+                    dst: missing,
+                    a: found,
+                    b: zero,
+                });
+                low.section_guarded(missing, &s.body)?;
+            }
+        }
+        if let Some(main) = file.flow.main() {
+            low.section(&main.body)?;
+        }
+        Ok(low.finish())
+    }
+
     fn build(self, prune: bool) -> Result<ShaderGroup, GroupError> {
         let n = self.specs.len();
         let mut regs = Regs::default();
@@ -402,78 +482,49 @@ impl<'a> Builder<'a> {
                 .map_err(|e| GroupError::new(format!("layer \"{}\": {e}", spec.name)))?;
             let start = code.len() as u32;
             let slots = layers[l].slots.clone();
-            let mut low = Lowerer::new(
-                file,
-                l as u32,
-                &spec.name,
-                &slots,
-                &mut regs,
-                &mut strings,
-                &mut code,
-                &mut origins,
-                &connected[l],
-                &state[l],
-                &self.registry,
-                &mut warnings,
-            );
-            let feeds: Vec<u32> = self
-                .conns
-                .iter()
-                .zip(&ends)
-                .filter(|((s, ..), _)| *s as usize == l)
-                .map(|(_, ((_, si, _), _))| *si as u32)
-                .collect();
-            if prune && l + 1 < n && !feeds.is_empty() {
-                low.live = Some(super::prune::live_ops(file, &feeds));
-            }
-            low.fixed_params = file
-                .params()
-                .filter(|(id, sym)| {
-                    let has_value = spec.values.iter().any(|(k, _)| *k == sym.name);
-                    !connected[l].contains_key(&id.0)
-                        && (has_value || (file.flow.init(*id).is_none() && !is_interpolated(sym)))
-                })
-                .map(|(id, _)| id.0)
-                .collect();
-            for (id, sym) in file.params() {
-                let has_value = spec.values.iter().any(|(k, _)| *k == sym.name);
-                if has_value || connected[l].contains_key(&id.0) || sym.ty.is_struct() {
-                    continue;
+            let mut out = LayerOut {
+                regs: &mut regs,
+                strings: &mut strings,
+                code: &mut code,
+                origins: &mut origins,
+                warnings: &mut warnings,
+            };
+            // What a pruned layer must compute: its connected outputs when it feeds others,
+            // every output of the entry layer. Layers nothing is connected from run in full.
+            let needed: Vec<u32> = if l + 1 < n {
+                self.conns
+                    .iter()
+                    .zip(&ends)
+                    .filter(|((s, ..), _)| *s as usize == l)
+                    .map(|(_, ((_, si, _), _))| *si as u32)
+                    .collect()
+            } else {
+                file.params()
+                    .filter(|(_, sym)| sym.is_output())
+                    .map(|(id, _)| id.0)
+                    .collect()
+            };
+            if prune && (l + 1 == n || !needed.is_empty()) {
+                // Build-time knowledge (a zero weight) can leave more ops dead than the
+                // code shows, so lower once, and again without them when it did.
+                let live = super::prune::live_ops(file, &needed, None);
+                let mark = out.mark();
+                let built = self.lower_layer(
+                    l,
+                    &slots,
+                    &connected[l],
+                    &state[l],
+                    Some(live.clone()),
+                    &mut out,
+                )?;
+                let fewer = super::prune::live_ops(file, &needed, Some(&built));
+                if fewer != live {
+                    out.reset(mark);
+                    self.lower_layer(l, &slots, &connected[l], &state[l], Some(fewer), &mut out)?;
                 }
-                let section = file.flow.init(id);
-                if !is_interpolated(sym) {
-                    if let Some(s) = section {
-                        low.section(&s.body)?;
-                    }
-                    continue;
-                }
-                // A primitive variable of the parameter's name wins over its default.
-                let found = low.tmp_i(1);
-                let name = low.const_s(&sym.name);
-                let slot = slots[id.index()];
-                low.emit(Inst::GetAttribute(Box::new(super::inst::GetAttr {
-                    result: found,
-                    object: None,
-                    name,
-                    index: None,
-                    dst: slot_val(slot),
-                })));
-                if let Some(s) = section {
-                    let missing = low.tmp_i(1);
-                    let zero = low.const_i(0);
-                    low.emit(Inst::CmpI {
-                        op: super::inst::Cmp::Eq,
-                        dst: missing,
-                        a: found,
-                        b: zero,
-                    });
-                    low.section_guarded(missing, &s.body)?;
-                }
+            } else {
+                self.lower_layer(l, &slots, &connected[l], &state[l], None, &mut out)?;
             }
-            if let Some(main) = file.flow.main() {
-                low.section(&main.body)?;
-            }
-            low.finish();
             layers[l].code = start..code.len() as u32;
         }
 
@@ -497,6 +548,45 @@ impl<'a> Builder<'a> {
             registry: self.registry,
             warnings,
         })
+    }
+}
+
+/// Where lowering writes, shared by the layers of a group.
+struct LayerOut<'a> {
+    regs: &'a mut Regs,
+    strings: &'a mut StringTable,
+    code: &'a mut Vec<Inst>,
+    origins: &'a mut Vec<OpOrigin>,
+    warnings: &'a mut Vec<String>,
+}
+
+/// A [`LayerOut`] as it was before a layer's lowering.
+struct Mark {
+    regs: Regs,
+    strings: StringTable,
+    code: usize,
+    origins: usize,
+    warnings: usize,
+}
+
+impl LayerOut<'_> {
+    fn mark(&self) -> Mark {
+        Mark {
+            regs: self.regs.clone(),
+            strings: self.strings.clone(),
+            code: self.code.len(),
+            origins: self.origins.len(),
+            warnings: self.warnings.len(),
+        }
+    }
+
+    /// Undoes everything written since `m`.
+    fn reset(&mut self, m: Mark) {
+        *self.regs = m.regs;
+        *self.strings = m.strings;
+        self.code.truncate(m.code);
+        self.origins.truncate(m.origins);
+        self.warnings.truncate(m.warnings);
     }
 }
 

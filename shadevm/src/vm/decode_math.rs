@@ -344,6 +344,9 @@ impl Lowerer<'_> {
     ) -> Result<(), GroupError> {
         let (ds, xs, ys) = (self.slot(d), self.slot(x), self.slot(y));
         if ds.class == Class::Closure {
+            if self.fold_closure(pc, op, d, x, y) {
+                return Ok(());
+            }
             return match (op, xs.class, ys.class) {
                 (Opcode::Add, Class::Closure, Class::Closure) => {
                     self.emit(Inst::ClAdd {

@@ -6,13 +6,27 @@
 //! parameter arithmetic (`roughness * roughness`, Fresnel at a fixed IOR), so this removes
 //! a good share of the work of every shade.
 //!
+//! Closure arithmetic folds the same way, by the arena's rules: a closure value known at
+//! build time is always the null closure (the register image's, or an unconnected closure
+//! parameter's), a product with a known zero weight or a null closure is null, a product
+//! with a known weight of one is its closure, and a sum drops a null operand. Materials
+//! weight most of their lobes by parameters (`transmission * transmission_lobe(…)`), so a
+//! zero parameter leaves a closure nothing reads, which the entry layer's pruning removes.
+//!
 //! OSL widens the `%write` range of a symbol written inside a loop to the whole loop, so
 //! loop-carried values never count as singly written.
 
 use super::exec_pure::{is_pure, pure};
-use super::layout::Slot;
+use super::inst::Inst;
+use super::layout::{Class, Slot};
 use super::lower::Lowerer;
-use crate::oso::{SymKind, SymbolId};
+use crate::oso::{Opcode, SymKind, SymbolId};
+
+/// A closure operation's result, when build-time knowledge decides it.
+enum ClosureFold {
+    Null,
+    Copy(SymbolId),
+}
 
 impl Lowerer<'_> {
     fn is_known(&self, id: SymbolId) -> bool {
@@ -58,12 +72,7 @@ impl Lowerer<'_> {
             }
         }
         let Some(out) = out else { return };
-        let sym = self.sym(out);
-        let single = sym.write.is_some_and(|w| w.first == pc && w.last == pc);
-        if !matches!(sym.kind, SymKind::Temp | SymKind::Local)
-            || !single
-            || ins.args.iter().filter(|a| **a == out).count() > 1
-        {
+        if !self.foldable_output(pc, out) {
             return;
         }
         let insts: Vec<_> = self.code.drain(start..).collect();
@@ -72,5 +81,82 @@ impl Lowerer<'_> {
             debug_assert!(ran, "checked pure above");
         }
         self.known.insert(out.0);
+        self.folded.insert(pc);
+    }
+
+    /// Whether `out` may take a value computed at build time for op `pc`: a temporary or
+    /// local that only `pc` writes, and only once.
+    fn foldable_output(&self, pc: u32, out: SymbolId) -> bool {
+        let sym = self.sym(out);
+        let single = sym.write.is_some_and(|w| w.first == pc && w.last == pc);
+        matches!(sym.kind, SymKind::Temp | SymKind::Local)
+            && single
+            && self.file.code[pc as usize]
+                .args
+                .iter()
+                .filter(|a| **a == out)
+                .count()
+                == 1
+    }
+
+    /// The value of a known int or float symbol, every component equal to `v`.
+    fn known_all(&self, id: SymbolId, v: f32) -> bool {
+        if !self.is_known(id) {
+            return false;
+        }
+        let s = self.slot(id);
+        let (o, n) = (s.off as usize, s.comps as usize);
+        match s.class {
+            Class::Float => self.regs.f[o..o + n].iter().all(|x| *x == v),
+            Class::Int => self.regs.i[o..o + n].iter().all(|x| *x as f32 == v),
+            _ => false,
+        }
+    }
+
+    /// Closure `op` (`d = x op y`, `x` or `y` a closure) folded at build time when the
+    /// operands decide it; `false` when it must run.
+    pub fn fold_closure(
+        &mut self,
+        pc: u32,
+        op: Opcode,
+        d: SymbolId,
+        x: SymbolId,
+        y: SymbolId,
+    ) -> bool {
+        let closure = |id: SymbolId| self.slot(id).class == Class::Closure;
+        let null = |id: SymbolId| closure(id) && self.is_known(id);
+        // Operand types the decoder rejects are left to it.
+        let result = match op {
+            Opcode::Add if !(closure(x) && closure(y)) => return false,
+            Opcode::Add if null(x) && null(y) => ClosureFold::Null,
+            Opcode::Add if null(x) => ClosureFold::Copy(y),
+            Opcode::Add if null(y) => ClosureFold::Copy(x),
+            Opcode::Mul if closure(x) != closure(y) => {
+                let (c, w) = if closure(x) { (x, y) } else { (y, x) };
+                if null(c) || self.known_all(w, 0.0) {
+                    ClosureFold::Null
+                } else if self.known_all(w, 1.0) {
+                    ClosureFold::Copy(c)
+                } else {
+                    return false;
+                }
+            }
+            _ => return false,
+        };
+        let dst = self.slot(d).off;
+        match result {
+            ClosureFold::Null if self.foldable_output(pc, d) => {
+                self.known.insert(d.0);
+                self.folded.insert(pc);
+            }
+            ClosureFold::Null => self.emit(Inst::NullC { dst, n: 1 }),
+            ClosureFold::Copy(s) => {
+                let src = self.slot(s).off;
+                if src != dst {
+                    self.emit(Inst::CopyC { dst, src, n: 1 });
+                }
+            }
+        }
+        true
     }
 }

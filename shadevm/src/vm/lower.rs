@@ -7,6 +7,7 @@ use std::collections::HashMap;
 use super::build::GroupError;
 use super::inst::Inst;
 use super::layout::{Class, F, Regs, Slot};
+use super::prune::Folded;
 use super::strings::StringTable;
 use crate::closure::ClosureRegistry;
 use crate::oso::BaseType;
@@ -47,6 +48,8 @@ pub struct Lowerer<'a> {
     consts_s: HashMap<String, u32>,
     /// Temporaries and locals whose value was computed at build time (see `fold`).
     pub known: std::collections::HashSet<u32>,
+    /// Ops that emitted nothing because their result is known (see `fold`).
+    pub folded: std::collections::HashSet<u32>,
     /// Parameters whose value is fixed when the group is built (instance value or literal
     /// default; no init code run, no primitive variable), by symbol index.
     pub fixed_params: std::collections::HashSet<u32>,
@@ -90,6 +93,7 @@ impl<'a> Lowerer<'a> {
             consts_i: HashMap::new(),
             consts_s: HashMap::new(),
             known: std::collections::HashSet::new(),
+            folded: std::collections::HashSet::new(),
             fixed_params: std::collections::HashSet::new(),
         }
     }
@@ -113,13 +117,17 @@ impl<'a> Lowerer<'a> {
     }
 
     /// Resolves every jump; call once the layer is lowered.
-    pub fn finish(self) {
+    pub fn finish(self) -> Folded {
         for (at, label) in self.patches {
             let target = self.labels[label].expect("every label is placed");
             match &mut self.code[at] {
                 Inst::Jump(t) | Inst::JumpIfZero { target: t, .. } => *t = target,
                 _ => unreachable!("patches point at jumps"),
             }
+        }
+        Folded {
+            ops: self.folded,
+            syms: self.known,
         }
     }
 

@@ -7,8 +7,24 @@
 //! writes to globals) touch — through every op's `%argrw` reads, to a fixpoint (loops
 //! feed values backwards). Ops whose written symbols are all dead are not lowered. Control
 //! flow itself is always kept, so the structure of the code never changes.
+//!
+//! After a first lowering, what it decided at build time prunes further: an op folded to a
+//! known value needs nothing at run time, so what it reads is not made live (it is kept,
+//! emitting nothing, so the second lowering knows the same values). A closure multiplied by
+//! a known zero weight is how most dead code in a material shows up.
+
+use std::collections::HashSet;
 
 use crate::oso::{Opcode, OsoFile, SymKind};
+
+/// What a lowering decided at build time (see `fold`), by op and symbol index.
+#[derive(Debug, Default)]
+pub struct Folded {
+    /// Ops that emitted no code: their result is known.
+    pub ops: HashSet<u32>,
+    /// Temporaries and locals with a known value.
+    pub syms: HashSet<u32>,
+}
 
 fn side_effect(op: Opcode) -> bool {
     matches!(
@@ -18,8 +34,11 @@ fn side_effect(op: Opcode) -> bool {
         || matches!(op, Opcode::Exit | Opcode::End)
 }
 
-/// Which ops of `file` must run for the symbols in `needed` (by symbol index).
-pub fn live_ops(file: &OsoFile, needed: &[u32]) -> Vec<bool> {
+/// Which ops of `file` must run for the symbols in `needed` (by symbol index), given what a
+/// lowering of it folded, if it was lowered.
+pub fn live_ops(file: &OsoFile, needed: &[u32], folded: Option<&Folded>) -> Vec<bool> {
+    let no_fold = Folded::default();
+    let folded = folded.unwrap_or(&no_fold);
     let mut live_sym = vec![false; file.symbols.len()];
     for &s in needed {
         if let Some(x) = live_sym.get_mut(s as usize) {
@@ -36,7 +55,9 @@ pub fn live_ops(file: &OsoFile, needed: &[u32]) -> Vec<bool> {
     loop {
         let mut changed = false;
         for (pc, ins) in file.code.iter().enumerate() {
+            let pc32 = pc as u32;
             let keep = live[pc]
+                || folded.ops.contains(&pc32)
                 || side_effect(ins.opcode)
                 || ins
                     .args
@@ -50,8 +71,11 @@ pub fn live_ops(file: &OsoFile, needed: &[u32]) -> Vec<bool> {
                 live[pc] = true;
                 changed = true;
             }
+            if folded.ops.contains(&pc32) {
+                continue;
+            }
             for (i, a) in ins.args.iter().enumerate() {
-                if ins.access(i).reads() && !live_sym[a.index()] {
+                if ins.access(i).reads() && !live_sym[a.index()] && !folded.syms.contains(&a.0) {
                     live_sym[a.index()] = true;
                     changed = true;
                 }
