@@ -49,7 +49,7 @@ struct Caches {
     network_revision: HashMap<Entity, u64>,
     /// Per path: its handles from `.root` and their hash (the instance id). A path's
     /// entities never change; only a rename changes their handles, and clears this.
-    path_handles: HashMap<paths::PathId, (Arc<[nodal_nsi::NsiStr]>, u32)>,
+    path_handles: slotmap::SecondaryMap<paths::PathId, (Arc<[nodal_nsi::NsiStr]>, u32)>,
 }
 
 /// The last decode of a reachable geometry, with revisions that tell a renderer what to
@@ -78,6 +78,9 @@ pub struct Engine {
     /// Bumped by every synchronize that changed something.
     generation: u64,
     published: Option<Arc<snapshot::RenderSnapshot>>,
+    /// How `published` was laid out and what changed since; `None` once edits changed
+    /// the structure (the next snapshot is built from the path tree).
+    layout: Option<snapshot::Layout>,
     paths: paths::Paths,
     caches: Caches,
 }
@@ -114,6 +117,7 @@ impl Engine {
             next_revision: 0,
             generation: 1,
             published: None,
+            layout: None,
             paths: paths::Paths::new(root),
             caches: Caches::default(),
         }
@@ -134,6 +138,9 @@ impl Engine {
             self.apply(cmd, origin.as_ref(), &mut dirty);
         }
         self.update(dirty, &mut report);
+        if !snapshot::Layout::survives(&report) {
+            self.layout = None;
+        }
         if !report.is_empty() {
             self.generation += 1;
         }

@@ -13,7 +13,7 @@ use crate::node::NodeType;
 use crate::resolve::{ResolvedSet, Value};
 use bevy_ecs::entity::Entity;
 use nodal_nsi::NsiStr;
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 /// The attribute slots that take a shader network.
@@ -59,6 +59,19 @@ pub struct NetworkRecord {
     pub revision: u64,
 }
 
+/// The nodes an instance's shader slots connect to, once per definition (winner or
+/// conditional override).
+pub(crate) fn slot_connections(attrs: &ResolvedSet) -> impl Iterator<Item = Entity> + '_ {
+    SHADER_SLOTS
+        .iter()
+        .filter_map(|slot| attrs.get(slot.as_bytes()))
+        .flat_map(|r| r.winner.iter().chain(r.conditional.iter().map(|(_, w)| w)))
+        .filter_map(|w| match w.value {
+            Value::Connected(e) => Some(e),
+            _ => None,
+        })
+}
+
 /// The shader entity an instance's slot resolves to (its unconditional winner).
 pub fn slot_shader(attrs: &ResolvedSet, slot: &str) -> Option<u64> {
     match attrs.get(slot.as_bytes())?.winner.as_ref()?.value {
@@ -68,30 +81,15 @@ pub fn slot_shader(attrs: &ResolvedSet, slot: &str) -> Option<u64> {
 }
 
 impl Engine {
-    /// Records the networks rooted at every shader that an instance slot connects to.
-    pub(crate) fn networks(
-        &self,
-        instances: &[crate::snapshot::InstanceRecord],
-    ) -> Vec<NetworkRecord> {
-        let mut roots: Vec<Entity> = Vec::new();
-        for inst in instances {
-            for slot in SHADER_SLOTS {
-                let Some(r) = inst.attributes.get(slot.as_bytes()) else {
-                    continue;
-                };
-                let winners = r.winner.iter().chain(r.conditional.iter().map(|(_, w)| w));
-                for w in winners {
-                    if let Value::Connected(e) = w.value
-                        && self.type_of(e) == Some(&NodeType::Shader)
-                        && !roots.contains(&e)
-                    {
-                        roots.push(e);
-                    }
-                }
-            }
-        }
-        roots.sort_by_key(|e| e.to_bits());
-        roots.into_iter().map(|r| self.network(r)).collect()
+    /// Records the networks rooted at the shaders among `slots` (what instance shader
+    /// slots connect to, with their use counts), sorted by key: entities order by their
+    /// bits. The type is checked here, once per node, rather than per instance.
+    pub(crate) fn networks(&self, slots: &BTreeMap<Entity, usize>) -> Vec<NetworkRecord> {
+        slots
+            .keys()
+            .filter(|&&e| self.type_of(e) == Some(&NodeType::Shader))
+            .map(|&r| self.network(r))
+            .collect()
     }
 
     fn network(&self, root: Entity) -> NetworkRecord {

@@ -4,13 +4,16 @@
 use crate::attributes::Attributes;
 use crate::connection::incoming;
 use crate::geometry::GeometryDecl;
+use crate::networks::slot_connections;
 use crate::node::NodeType;
+use crate::paths::PathId;
 use crate::resolve::ResolvedSet;
 use crate::xform::Motion;
-use crate::{Engine, GeometryState};
+use crate::{ChangeReport, Engine};
 use bevy_ecs::entity::Entity;
 use nodal_nsi::NsiStr;
-use std::collections::HashMap;
+use slotmap::SecondaryMap;
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::sync::Arc;
 
 /// One valid, reachable geometry, shared by all its instances.
@@ -94,6 +97,55 @@ fn path_id(path: &[NsiStr]) -> u32 {
     h
 }
 
+/// Where the last snapshot put each record, and what changed since. While edits keep
+/// the structure (no node created, deleted or renamed, no connection or path added or
+/// removed, no geometry turned valid or invalid), the next snapshot is the last one with
+/// the changed records replaced.
+#[derive(Default)]
+pub(crate) struct Layout {
+    /// The position in `instances` of each geometry path's record.
+    instances: SecondaryMap<PathId, usize>,
+    /// The position in `geometries` of each geometry's record.
+    geometries: HashMap<Entity, usize>,
+    /// Camera paths with their handles, in the order the path tree listed them.
+    cameras: Vec<(PathId, Arc<[NsiStr]>)>,
+    /// How many instance shader slots connect to each node (network roots, when shaders).
+    slots: BTreeMap<Entity, usize>,
+    /// Geometry paths recomputed since the last snapshot.
+    pub(crate) recomputed: HashSet<PathId>,
+    /// Geometries decoded since the last snapshot.
+    pub(crate) decoded: HashSet<Entity>,
+}
+
+impl Layout {
+    /// Whether the layout still describes the scene after a synchronize that changed `r`.
+    pub(crate) fn survives(r: &ChangeReport) -> bool {
+        r.nodes_created == 0
+            && r.nodes_deleted == 0
+            && r.nodes_renamed == 0
+            && r.connections_changed == 0
+            && r.paths_added == 0
+            && r.paths_removed == 0
+    }
+
+    fn add_slots(&mut self, nodes: impl Iterator<Item = Entity>) {
+        for r in nodes {
+            *self.slots.entry(r).or_default() += 1;
+        }
+    }
+
+    fn remove_slots(&mut self, nodes: impl Iterator<Item = Entity>) {
+        for r in nodes {
+            if let Some(n) = self.slots.get_mut(&r) {
+                *n -= 1;
+                if *n == 0 {
+                    self.slots.remove(&r);
+                }
+            }
+        }
+    }
+}
+
 impl Engine {
     /// The lights of an output layer's `lightset`, with sets expanded.
     fn lightset(&self, layer: Entity) -> Vec<NsiStr> {
@@ -128,99 +180,79 @@ impl Engine {
         }
     }
 
-    /// The resolved scene as of the last synchronize. Built again only when a
-    /// synchronize changed something since the last call.
-    pub fn snapshot(&mut self) -> Arc<RenderSnapshot> {
-        if let Some(s) = &self.published
-            && s.generation == self.generation
-        {
-            return s.clone();
+    fn geometry_record(&self, e: Entity, ty: &NodeType) -> Option<GeometryRecord> {
+        let state = self.caches.geometry.get(&e)?;
+        Some(GeometryRecord {
+            handle: self.handle_of(e),
+            ty: ty.clone(),
+            key: e.to_bits(),
+            decl: state.decl.as_ref().ok()?.clone(),
+            attributes: state.attributes.clone(),
+            revision: state.revision,
+            points_revision: state.points_revision,
+            topology_revision: state.topology_revision,
+        })
+    }
+
+    /// A path's handles from `.root` and their hash, from `cache` or computed into it.
+    fn handle_path(
+        &self,
+        cache: &mut SecondaryMap<PathId, (Arc<[NsiStr]>, u32)>,
+        id: PathId,
+    ) -> (Arc<[NsiStr]>, u32) {
+        if let Some(h) = cache.get(id) {
+            return h.clone();
         }
-        let mut geometries = Vec::new();
-        let mut index: HashMap<Entity, usize> = HashMap::new();
-        let mut instances = Vec::new();
+        let path: Arc<[NsiStr]> = self
+            .paths
+            .chain(id)
+            .iter()
+            .map(|(e, _)| self.handle_of(*e))
+            .collect();
+        let pid = path_id(&path);
+        cache.insert(id, (path.clone(), pid));
+        (path, pid)
+    }
+
+    /// One view per camera path and screen, sorted by camera path, then screen.
+    fn views(&self, cameras: &[(PathId, Arc<[NsiStr]>)]) -> Vec<ViewRecord> {
         let mut views = Vec::new();
-        // Handle paths are kept between snapshots: building them is most of a snapshot of
-        // many instances.
-        let mut handles = std::mem::take(&mut self.caches.path_handles);
-        let mut seen = Vec::new();
-        for (id, node) in &self.paths.nodes {
-            let ty = self.type_of(node.entity).cloned();
-            let Some(ty) = ty else { continue };
-            let handle_path = || {
-                let path: Arc<[NsiStr]> = self
-                    .paths
-                    .chain(id)
-                    .iter()
-                    .map(|(e, _)| self.handle_of(*e))
-                    .collect();
-                let pid = path_id(&path);
-                (path, pid)
+        for (id, path) in cameras {
+            let node = &self.paths.nodes[*id];
+            let Some(ty) = self.type_of(node.entity) else {
+                continue;
             };
-            if ty.is_geometry() {
-                let Some(GeometryState {
-                    decl: Ok(decl),
-                    attributes,
-                    revision,
-                    points_revision,
-                    topology_revision,
-                }) = self.caches.geometry.get(&node.entity)
-                else {
-                    continue;
-                };
-                let g = *index.entry(node.entity).or_insert_with(|| {
-                    geometries.push(GeometryRecord {
-                        handle: self.handle_of(node.entity),
-                        ty: ty.clone(),
-                        key: node.entity.to_bits(),
-                        decl: decl.clone(),
-                        attributes: attributes.clone(),
-                        revision: *revision,
-                        points_revision: *points_revision,
-                        topology_revision: *topology_revision,
-                    });
-                    geometries.len() - 1
-                });
-                let (path, pid) = handles.entry(id).or_insert_with(handle_path).clone();
-                seen.push(id);
-                instances.push(InstanceRecord {
-                    id: pid,
-                    path,
-                    geometry: g,
+            for s in incoming(&self.world, node.entity, Some(b"screens")) {
+                let layers = incoming(&self.world, s.from, Some(b"outputlayers"))
+                    .into_iter()
+                    .map(|l| LayerRecord {
+                        layer: self.record(l.from),
+                        drivers: incoming(&self.world, l.from, Some(b"outputdrivers"))
+                            .into_iter()
+                            .map(|d| self.record(d.from))
+                            .collect(),
+                        lightset: self.lightset(l.from),
+                    })
+                    .collect();
+                views.push(ViewRecord {
+                    camera: self.record(node.entity),
+                    camera_type: ty.clone(),
+                    camera_path: path.clone(),
                     world: node.world.clone(),
-                    attributes: node.attrs.clone(),
+                    screen: self.record(s.from),
+                    layers,
                 });
-            } else if ty.is_camera() {
-                let (path, _) = handles.entry(id).or_insert_with(handle_path).clone();
-                seen.push(id);
-                for s in incoming(&self.world, node.entity, Some(b"screens")) {
-                    let layers = incoming(&self.world, s.from, Some(b"outputlayers"))
-                        .into_iter()
-                        .map(|l| LayerRecord {
-                            layer: self.record(l.from),
-                            drivers: incoming(&self.world, l.from, Some(b"outputdrivers"))
-                                .into_iter()
-                                .map(|d| self.record(d.from))
-                                .collect(),
-                            lightset: self.lightset(l.from),
-                        })
-                        .collect();
-                    views.push(ViewRecord {
-                        camera: self.record(node.entity),
-                        camera_type: ty.clone(),
-                        camera_path: path.clone(),
-                        world: node.world.clone(),
-                        screen: self.record(s.from),
-                        layers,
-                    });
-                }
             }
         }
-        if handles.len() > seen.len() {
-            let live: std::collections::HashSet<_> = seen.into_iter().collect();
-            handles.retain(|k, _| live.contains(k));
-        }
-        self.caches.path_handles = handles;
+        views.sort_by(|a, b| {
+            a.camera_path
+                .cmp(&b.camera_path)
+                .then_with(|| a.screen.handle.cmp(&b.screen.handle))
+        });
+        views
+    }
+
+    fn unviewed_screens(&mut self) -> Vec<NsiStr> {
         let mut unviewed_screens = Vec::new();
         let mut q = self.world.query::<(Entity, &crate::node::Node)>();
         for (e, n) in q.iter(&self.world) {
@@ -239,28 +271,147 @@ impl Engine {
             }
         }
         unviewed_screens.sort();
-        instances.sort_by(|a, b| a.id.cmp(&b.id).then_with(|| a.path.cmp(&b.path)));
-        views.sort_by(|a, b| {
-            a.camera_path
-                .cmp(&b.camera_path)
-                .then_with(|| a.screen.handle.cmp(&b.screen.handle))
+        unviewed_screens
+    }
+
+    fn global_attributes(&self) -> Arc<Attributes> {
+        Arc::new(
+            self.world
+                .get::<Attributes>(self.global)
+                .cloned()
+                .unwrap_or_default(),
+        )
+    }
+
+    /// The resolved scene as of the last synchronize. Built again only when a
+    /// synchronize changed something since the last call; after edits that kept the
+    /// structure, by patching the last one.
+    pub fn snapshot(&mut self) -> Arc<RenderSnapshot> {
+        if let Some(s) = &self.published
+            && s.generation == self.generation
+        {
+            return s.clone();
+        }
+        let patched = match (self.published.take(), self.layout.take()) {
+            (Some(last), Some(layout)) => self.patch(last, layout),
+            _ => None,
+        };
+        let snapshot = Arc::new(match patched {
+            Some(s) => s,
+            None => self.build(),
         });
-        let networks = self.networks(&instances);
-        let snapshot = Arc::new(RenderSnapshot {
-            networks,
+        self.published = Some(snapshot.clone());
+        snapshot
+    }
+
+    /// The last snapshot with the records that edits since changed replaced: the
+    /// snapshot [`Engine::build`] would make. `None` when a geometry became valid or
+    /// invalid, which adds or removes instances.
+    fn patch(&mut self, last: Arc<RenderSnapshot>, mut layout: Layout) -> Option<RenderSnapshot> {
+        let decoded = std::mem::take(&mut layout.decoded);
+        let valid = |e: &Entity| self.caches.geometry.get(e).is_some_and(|g| g.decl.is_ok());
+        if decoded
+            .iter()
+            .any(|e| valid(e) != layout.geometries.contains_key(e))
+        {
+            return None;
+        }
+        // Copied only when a renderer still holds the last snapshot; otherwise edited in
+        // place (copying and later dropping every record is most of the cost).
+        let mut snap = Arc::unwrap_or_clone(last);
+        for e in &decoded {
+            if let Some(&g) = layout.geometries.get(e) {
+                snap.geometries[g] = self.geometry_record(*e, &snap.geometries[g].ty)?;
+            }
+        }
+        for p in std::mem::take(&mut layout.recomputed) {
+            let (Some(&i), Some(node)) = (layout.instances.get(p), self.paths.nodes.get(p)) else {
+                continue;
+            };
+            let record = &mut snap.instances[i];
+            layout.remove_slots(slot_connections(&record.attributes));
+            record.world = node.world.clone();
+            record.attributes = node.attrs.clone();
+            layout.add_slots(slot_connections(&record.attributes));
+        }
+        // Unviewed screens depend only on the structure: kept.
+        snap.generation = self.generation;
+        snap.views = self.views(&layout.cameras);
+        snap.global = self.global_attributes();
+        snap.networks = self.networks(&layout.slots);
+        self.layout = Some(layout);
+        Some(snap)
+    }
+
+    /// The snapshot from the path tree; records where everything went for the next
+    /// [`Engine::patch`].
+    fn build(&mut self) -> RenderSnapshot {
+        let mut layout = Layout::default();
+        let mut geometries = Vec::new();
+        let mut instances = Vec::new();
+        // Handle paths are kept between snapshots: building them is most of a snapshot of
+        // many instances.
+        let mut handles = std::mem::take(&mut self.caches.path_handles);
+        let mut seen = SecondaryMap::new();
+        for (id, node) in &self.paths.nodes {
+            let Some(ty) = self.type_of(node.entity) else {
+                continue;
+            };
+            if ty.is_geometry() {
+                let g = match layout.geometries.get(&node.entity) {
+                    Some(&g) => g,
+                    None => {
+                        let Some(record) = self.geometry_record(node.entity, ty) else {
+                            continue;
+                        };
+                        geometries.push(record);
+                        layout.geometries.insert(node.entity, geometries.len() - 1);
+                        geometries.len() - 1
+                    }
+                };
+                let (path, pid) = self.handle_path(&mut handles, id);
+                seen.insert(id, ());
+                layout.add_slots(slot_connections(&node.attrs));
+                let record = InstanceRecord {
+                    id: pid,
+                    path,
+                    geometry: g,
+                    world: node.world.clone(),
+                    attributes: node.attrs.clone(),
+                };
+                instances.push((record, id));
+            } else if ty.is_camera() {
+                let (path, _) = self.handle_path(&mut handles, id);
+                seen.insert(id, ());
+                layout.cameras.push((id, path));
+            }
+        }
+        if handles.len() > seen.len() {
+            handles.retain(|k, _| seen.contains_key(k));
+        }
+        self.caches.path_handles = handles;
+        instances.sort_by(|(a, _), (b, _)| a.id.cmp(&b.id).then_with(|| a.path.cmp(&b.path)));
+        let instances = instances
+            .into_iter()
+            .enumerate()
+            .map(|(i, (record, id))| {
+                layout.instances.insert(id, i);
+                record
+            })
+            .collect();
+        let views = self.views(&layout.cameras);
+        let unviewed_screens = self.unviewed_screens();
+        let networks = self.networks(&layout.slots);
+        let snapshot = RenderSnapshot {
             generation: self.generation,
             geometries,
             instances,
             views,
             unviewed_screens,
-            global: Arc::new(
-                self.world
-                    .get::<Attributes>(self.global)
-                    .cloned()
-                    .unwrap_or_default(),
-            ),
-        });
-        self.published = Some(snapshot.clone());
+            global: self.global_attributes(),
+            networks,
+        };
+        self.layout = Some(layout);
         snapshot
     }
 }

@@ -235,6 +235,13 @@ impl Engine {
         };
         let (world, attrs) = self.evaluate(parent, entity, instance, depth);
         let n = &mut self.paths.nodes[p];
+        // Every recomputed instance, changed or not: its record takes the new `Arc`s, as a
+        // snapshot built from the path tree would.
+        if n.kind == PathKind::Geometry
+            && let Some(layout) = &mut self.layout
+        {
+            layout.recomputed.insert(p);
+        }
         let world_changed = !world.bit_eq(&n.world);
         let attrs_changed = !Arc::ptr_eq(&attrs, &n.attrs) && *attrs != *n.attrs;
         n.world = world;
@@ -369,6 +376,9 @@ impl Engine {
             return;
         };
         let (handle, ty) = (node.handle.clone(), node.ty.clone());
+        if let Some(layout) = &mut self.layout {
+            layout.decoded.insert(e);
+        }
         let attributes = Arc::new(
             self.world
                 .get::<crate::attributes::Attributes>(e)

@@ -66,11 +66,12 @@ fn attr_arg() -> impl Strategy<Value = Arg> {
     ]
 }
 
-fn mesh_args(valid: bool) -> Vec<Arg> {
+fn mesh_args(valid: bool, lift: u8) -> Vec<Arg> {
+    let z = f32::from(lift);
     let p = Arg::triples(
         "P",
         nodal_nsi::Type::Point,
-        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [1., 1., 0.]],
+        &[[0., 0., z], [1., 0., z], [0., 1., z], [1., 1., z]],
     );
     let n = if valid { vec![3, 3] } else { vec![3, 2] };
     vec![
@@ -90,7 +91,8 @@ enum Op {
     MatrixAtTime(usize, f64, f64),
     Attr(usize, Arg),
     DeleteAttr(usize, &'static str),
-    Mesh(usize, bool),
+    /// Valid or not, with its points lifted by the `u8` (a refit when only they change).
+    Mesh(usize, bool, u8),
     Instances(Vec<i32>, Vec<i32>),
     Connect(
         usize,
@@ -128,7 +130,7 @@ fn op() -> impl Strategy<Value = Op> {
         3 => (handle(), attr_arg()).prop_map(|(a, arg)| Op::Attr(a, arg)),
         1 => (handle(), prop_oneof![Just("visibility"), Just("transformationmatrix"), Just("nvertices"), Just("Cs.priority")])
             .prop_map(|(a, n)| Op::DeleteAttr(a, n)),
-        2 => (handle(), any::<bool>()).prop_map(|(a, v)| Op::Mesh(a, v)),
+        2 => (handle(), any::<bool>(), 0..2u8).prop_map(|(a, v, z)| Op::Mesh(a, v, z)),
         1 => (proptest::collection::vec(-1..2i32, 0..4), proptest::collection::vec(0..4i32, 0..2))
             .prop_map(|(mi, dis)| Op::Instances(mi, dis)),
         8 => (pick(&["t0", "t1", "t2", "m0", "m1", "i0", "c0"]), pick(&[".root", "t0", "t1", "t2"]))
@@ -190,9 +192,9 @@ fn command(op: &Op) -> Option<Command> {
             handle: h(i),
             name: n.into(),
         },
-        Op::Mesh(i, v) => Command::SetAttribute {
+        Op::Mesh(i, v, z) => Command::SetAttribute {
             handle: h(i),
-            args: mesh_args(v),
+            args: mesh_args(v, z),
         },
         Op::Instances(mi, dis) => {
             let n = mi.len().max(1);
@@ -285,7 +287,7 @@ fn seeded() -> Engine {
         nodal_nsi::CommandSink::command(&mut e, command(&Op::Create(i)).unwrap(), None);
     }
     for m in [3, 4] {
-        nodal_nsi::CommandSink::command(&mut e, command(&Op::Mesh(m, true)).unwrap(), None);
+        nodal_nsi::CommandSink::command(&mut e, command(&Op::Mesh(m, true, 0)).unwrap(), None);
     }
     let root = Command::Connect {
         from: "t0".into(),
@@ -398,6 +400,46 @@ proptest! {
                         "{c:?} changed instance {:?}, outside what it reaches {reach:?}", view.path
                     );
                 }
+            }
+        }
+    }
+
+    /// A snapshot after edits that kept the structure (the last one, patched) equals the
+    /// one the engine builds from its path tree. An unconnected new node changes nothing a
+    /// snapshot shows but forces the build, so the two are compared in the same engine
+    /// (two engines fed the same edits may number their paths differently).
+    #[test]
+    fn patched_snapshots_equal_built_ones(ops in proptest::collection::vec(op(), 1..60), syncs in any::<u64>()) {
+        let shown = |s: &nodal_engine::RenderSnapshot| {
+            let mut s = s.clone();
+            s.generation = 0;
+            format!("{s:?}")
+        };
+        let mut e = seeded();
+        let mut held = Vec::new();
+        for (k, op) in ops.iter().enumerate() {
+            if let Some(c) = command(op) {
+                nodal_nsi::CommandSink::command(&mut e, c, None);
+                if syncs >> (k % 64) & 1 == 0 {
+                    continue;
+                }
+            }
+            e.synchronize();
+            let last = e.snapshot();
+            if k % 3 == 0 {
+                let probe = Command::Create {
+                    handle: format!("probe{k}").as_str().into(),
+                    node_type: "transform".into(),
+                    args: vec![],
+                };
+                nodal_nsi::CommandSink::command(&mut e, probe, None);
+                e.synchronize();
+                prop_assert_eq!(shown(&last), shown(&e.snapshot()));
+            }
+            // Holding some (as a renderer still reading them would) makes the next
+            // snapshot copy them; the others it may reuse in place.
+            if k % 2 == 0 {
+                held.push(last);
             }
         }
     }

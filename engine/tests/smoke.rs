@@ -155,6 +155,32 @@ Create "d" "outputdriver" Connect "d" "" "l" "outputdrivers"
 }
 
 #[test]
+fn a_geometry_turning_invalid_and_valid_again_leaves_and_rejoins_the_snapshot() {
+    let (mut e, c) = engine(
+        r#"
+Create "m" "mesh" SetAttribute "m" "P" "point" 3 [0 0 0 1 0 0 0 1 0] "nvertices" "int" 1 3
+Create "t1" "transform" Create "t2" "transform"
+Connect "m" "" "t1" "objects" Connect "m" "" "t2" "objects"
+Connect "t1" "" ".root" "objects" Connect "t2" "" ".root" "objects"
+"#,
+    );
+    let counts = |e: &mut Engine| {
+        let s = e.snapshot();
+        (s.geometries.len(), s.instances.len())
+    };
+    assert_eq!(counts(&mut e), (1, 2));
+    // Attribute edits only: the snapshot after each builds on the one before.
+    for (edit, expected) in [
+        (r#"SetAttribute "m" "nvertices" "int" 1 4"#, (0, 0)),
+        (r#"SetAttribute "m" "nvertices" "int" 1 3"#, (1, 2)),
+    ] {
+        read_stream(edit.as_bytes(), "edit", &mut e, &*c);
+        e.synchronize();
+        assert_eq!(counts(&mut e), expected, "after {edit}");
+    }
+}
+
+#[test]
 fn a_screen_without_a_camera_under_root_is_listed_as_unviewed() {
     let (mut e, _c) = engine(
         r#"
