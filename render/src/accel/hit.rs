@@ -70,8 +70,14 @@ impl Hit {
         // vertices: on their plane up to f64 rounding.
         let p_object = v[0] * (1.0 - u - w) + v[1] * u + v[2] * w;
         let ng_object = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
-        let p_world = p.to_world.transform_point3(p_object);
-        let ng_world = (p.normal_to_world * ng_object).normalize_or_zero();
+        let (p_world, ng_world) = if p.identity {
+            (p_object, ng_object)
+        } else {
+            (
+                p.to_world.transform_point3(p_object),
+                (p.normal_to_world * ng_object).normalize_or_zero(),
+            )
+        };
         // How far off the plane a spawned origin must be, in object space:
         // - f32: the next ray's origin is rounded to f32 in object space, and the
         //   watertight test subtracts it from the vertices in f32; both err by a few ulps
@@ -97,7 +103,11 @@ impl Hit {
             p_world,
             ng_object,
             ng_world,
-            offset: p.to_world.matrix3 * (ng_object * eps),
+            offset: if p.identity {
+                ng_object * eps
+            } else {
+                p.to_world.matrix3 * (ng_object * eps)
+            },
         }
     }
 

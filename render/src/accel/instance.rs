@@ -54,6 +54,9 @@ pub(crate) struct Placed {
     /// ∞-norm of the inverse's linear part, then the largest translation of the matrix
     /// and of its inverse.
     pub round_trip: [f64; 3],
+    /// The matrix is the identity (geometry placed directly under the root, the common
+    /// case): hits skip the trip to world space.
+    pub identity: bool,
 }
 
 fn inf_norm(m: &glam::DMat3) -> f64 {
@@ -118,6 +121,7 @@ impl Placed {
             to_world,
             to_object,
             normal_to_world: to_object.matrix3.transpose(),
+            identity: to_world == DAffine3::IDENTITY,
             round_trip: [
                 inf_norm(&to_object.matrix3),
                 to_world.translation.abs().max_element(),

@@ -419,7 +419,8 @@ fn world_box(placed: &[Option<Result<Placed, Rejection>>], id: u32) -> Aabb {
 fn world_ray(ray: &Ray) -> Option<(BoxRay, f32, f32)> {
     let (org, dir) = (flush(ray.origin.as_vec3a()), flush(ray.dir.as_vec3a()));
     let (tmin, tmax) = (ray.tmin as f32, ray.tmax as f32);
-    if !(usable(org, dir, tmin) && tmax > tmin && ray.origin.is_finite() && ray.dir.is_finite()) {
+    // A non-finite f64 coordinate stays non-finite in f32, so `usable` rejects it too.
+    if !(usable(org, dir, tmin) && tmax > tmin) {
         return None;
     }
     let margin = (org.abs().max_element() * 0.5 * TLAS_MARGIN).max(f32::MIN_POSITIVE);
