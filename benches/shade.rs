@@ -20,7 +20,7 @@ use criterion::{Criterion, Throughput};
 use glam::{DVec3, Vec3};
 use nodal_engine::Engine;
 use nodal_nsi::{Arg, Command, CommandSink, Diagnostic, Report, Type};
-use nodal_render::accel::{Blas, BuildQuality, Hit, Instance, Ray, Scene};
+use nodal_render::accel::{ALL_RAYS, Blas, BuildQuality, Hit, Instance, Ray, Scene};
 use nodal_render::frame::geometry::{Prepared, prepare};
 use nodal_render::shading::{Barycentric, HitServices, ShaderLog, Spaces};
 use nodal_shadevm::closure::{ClosureRegistry, Flattened};
@@ -128,6 +128,7 @@ fn scene(p: &Prepared) -> Scene {
         Some(Instance {
             geometry: 0,
             transform: glam::DMat4::IDENTITY,
+            mask: ALL_RAYS,
         }),
     );
     s.commit();

@@ -12,7 +12,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group};
 use glam::{DVec3, Vec3A};
-use nodal_render::accel::{Blas, BuildQuality, Instance, Ray, Scene};
+use nodal_render::accel::{ALL_RAYS, Blas, BuildQuality, Instance, Ray, Scene};
 use obvhs::BvhBuildParams;
 use obvhs::ray::{Ray as ORay, RayHit};
 use obvhs::triangle::Triangle;
@@ -99,6 +99,7 @@ fn scene(blas: Arc<Blas>, quality: BuildQuality) -> Scene {
         Some(Instance {
             geometry: 0,
             transform: glam::DMat4::IDENTITY,
+            mask: ALL_RAYS,
         }),
     );
     s.commit();

@@ -6,7 +6,7 @@
 //! checksum. `cargo build --release -p nodal-render --example tlas_profile`.
 
 use glam::{DMat4, DVec3};
-use nodal_render::accel::{Blas, BuildQuality, Instance, Ray, Scene};
+use nodal_render::accel::{ALL_RAYS, Blas, BuildQuality, Instance, Ray, Scene};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -64,6 +64,7 @@ fn main() {
             Some(Instance {
                 geometry: (k % MESHES) as u32,
                 transform: DMat4::from_translation(DVec3::new(x * 1.1, y * 1.1, 0.0)),
+                mask: ALL_RAYS,
             }),
         );
     }

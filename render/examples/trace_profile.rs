@@ -6,7 +6,7 @@
 //! flush-to-zero (a way to spot subnormal slowdowns).
 
 use glam::{DMat4, DVec3};
-use nodal_render::accel::{Blas, BuildQuality, Instance, Ray, Scene};
+use nodal_render::accel::{ALL_RAYS, Blas, BuildQuality, Instance, Ray, Scene};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -45,6 +45,7 @@ fn main() {
         Some(Instance {
             geometry: 0,
             transform: DMat4::IDENTITY,
+            mask: ALL_RAYS,
         }),
     );
     scene.commit();

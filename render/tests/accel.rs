@@ -6,7 +6,7 @@ mod shapes;
 
 use glam::{DMat4, DVec3};
 use nodal_render::accel::{
-    Blas, BuildQuality, Changes, Hit, Instance, Ray, Refit, Scene, TlasUpdate,
+    ALL_RAYS, Blas, BuildQuality, Changes, Hit, Instance, Ray, Refit, Scene, TlasUpdate,
 };
 use proptest::prelude::*;
 use shapes::{Mesh, grid, random_rotation, soup, trs};
@@ -365,6 +365,7 @@ proptest! {
                     Some(Instance {
                         geometry: g % meshes.len() as u32,
                         transform: x.matrix(),
+                        mask: ALL_RAYS,
                     })
                 })
                 .collect(),
@@ -462,6 +463,8 @@ fn a_ray_hits_the_nearest_of_many_instances() {
             Some(Instance {
                 geometry: 0,
                 transform: t,
+                // The first cube is seen by rays of bit 0 only.
+                mask: if i == 0 { 1 } else { ALL_RAYS },
             }),
         );
     }
@@ -471,12 +474,21 @@ fn a_ray_hits_the_nearest_of_many_instances() {
     assert_eq!((h.instance, h.t), (0, 9.0));
     assert_eq!(h.p_world, DVec3::new(0.25, 0.5, 1.0));
     assert_eq!(h.ng_world, DVec3::Z);
-    // Hidden by the filter, the next cube behind takes it.
-    let h = scene.intersect_filtered(&ray, |i| i != 0).unwrap();
+    // Hidden from rays of bit 1 by its mask, the next cube behind takes it.
+    let h = scene.intersect_masked(&ray, 2).unwrap();
     assert_eq!((h.instance, h.t), (1, 13.0));
     assert_eq!(h.p_object, DVec3::new(0.25, 0.5, 1.0));
-    assert!(scene.occluded(&ray));
-    assert!(!scene.occluded_filtered(&ray, |_| false));
+    assert_eq!(scene.intersect_masked(&ray, 1).unwrap().instance, 0);
+    assert!(scene.occluded(&ray) && scene.occluded_masked(&ray, 2));
+    assert!(!scene.occluded_masked(&ray, 0));
+    // A mask edit alone leaves the TLAS as it is and shows in the next query.
+    let first = *scene.instance(0).unwrap();
+    scene.set_instance(0, Some(Instance { mask: 2, ..first }));
+    assert_eq!(scene.commit().tlas, TlasUpdate::Unchanged);
+    assert_eq!(scene.intersect_masked(&ray, 2).unwrap().instance, 0);
+    assert_eq!(scene.intersect_masked(&ray, 1).unwrap().instance, 1);
+    scene.set_instance(0, Some(first));
+    scene.commit();
     // tmax before the first cube: nothing.
     let short = Ray { tmax: 8.5, ..ray };
     assert!(scene.intersect(&short).is_none() && !scene.occluded(&short));
@@ -484,6 +496,7 @@ fn a_ray_hits_the_nearest_of_many_instances() {
     let away = Instance {
         geometry: 0,
         transform: DMat4::from_translation(DVec3::new(50.0, 0.0, 0.0)),
+        mask: ALL_RAYS,
     };
     let c = scene.apply(Changes {
         instances: vec![(0, Some(away))],

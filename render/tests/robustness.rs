@@ -6,7 +6,7 @@ mod shapes;
 
 use glam::{DMat4, DQuat, DVec3};
 use nodal_render::accel::{
-    Blas, BuildQuality, Changes, Instance, Ray, Refit, Rejection, Scene, TlasUpdate,
+    ALL_RAYS, Blas, BuildQuality, Changes, Instance, Ray, Refit, Rejection, Scene, TlasUpdate,
 };
 use proptest::prelude::*;
 use shapes::{Mesh, cube, icosphere, random_rotation, trs};
@@ -21,6 +21,7 @@ fn scene_of(mesh: &Mesh, transform: DMat4) -> Scene {
         Some(Instance {
             geometry: 0,
             transform,
+            mask: ALL_RAYS,
         }),
     );
     assert_eq!(scene.commit().live, 1);
@@ -320,6 +321,7 @@ fn degenerate_geometry_never_panics_and_is_never_hit() {
                 Some(Instance {
                     geometry: 0,
                     transform: DMat4::IDENTITY,
+                    mask: ALL_RAYS,
                 }),
             );
             let c = scene.commit();
@@ -368,6 +370,7 @@ fn bad_instances_are_rejected_and_the_rest_still_traced() {
             Some(Instance {
                 geometry: *geometry,
                 transform: *transform,
+                mask: ALL_RAYS,
             }),
         );
     }
@@ -377,6 +380,7 @@ fn bad_instances_are_rejected_and_the_rest_still_traced() {
         Some(Instance {
             geometry: 0,
             transform: DMat4::IDENTITY,
+            mask: ALL_RAYS,
         }),
     );
     let c = scene.commit();
@@ -393,6 +397,7 @@ fn bad_instances_are_rejected_and_the_rest_still_traced() {
     let fixed = Instance {
         geometry: 0,
         transform: DMat4::from_translation(DVec3::new(0.0, 0.0, 2.0)),
+        mask: ALL_RAYS,
     };
     let c = scene.apply(Changes {
         instances: vec![(0, Some(fixed))],
@@ -471,6 +476,7 @@ fn refits_follow_the_points_and_reject_a_new_point_count() {
             Some(Instance {
                 geometry: 0,
                 transform: DMat4::IDENTITY,
+                mask: ALL_RAYS,
             }),
         );
         scene.commit();
@@ -516,6 +522,7 @@ fn refitting_a_shared_blas_in_a_scene_moves_every_instance_of_it() {
             Some(Instance {
                 geometry: 0,
                 transform: t,
+                mask: ALL_RAYS,
             }),
         );
     }

@@ -16,7 +16,13 @@ pub struct Instance {
     /// Object to world, f64: NSI's row-vector layout read as glam's column-major
     /// `DMat4` (translation in `w_axis`), as the engine stores it.
     pub transform: DMat4,
+    /// The ray types that see it, as bits: a query passes its ray's bits and skips
+    /// the instances whose mask shares none ([`ALL_RAYS`]: visible to every query).
+    pub mask: u32,
 }
+
+/// An [`Instance::mask`] or query mask that matches everything.
+pub const ALL_RAYS: u32 = u32::MAX;
 
 /// Why an instance takes no part in tracing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -43,6 +49,7 @@ pub(crate) const TLAS_MARGIN: f32 = 1.0 / (1 << 20) as f32;
 #[derive(Clone, Debug)]
 pub(crate) struct Placed {
     pub geometry: u32,
+    pub mask: u32,
     pub blas: Arc<Blas>,
     pub to_world: DAffine3,
     pub to_object: DAffine3,
@@ -117,6 +124,7 @@ impl Placed {
         };
         Ok(Placed {
             geometry: inst.geometry,
+            mask: inst.mask,
             blas,
             to_world,
             to_object,

@@ -19,7 +19,7 @@ mod triangle;
 
 pub use blas::{Blas, PointCountMismatch, Refit};
 pub use hit::Hit;
-pub use instance::{Instance, Rejection};
+pub use instance::{ALL_RAYS, Instance, Rejection};
 pub use quality::BuildQuality;
 pub use ray::Ray;
 pub use scene::{Changes, Commit, Scene, TlasUpdate};

@@ -3,7 +3,7 @@
 use super::blas::Blas;
 use super::bvh::{Bvh4, NO_PRIM, empty_box};
 use super::hit::Hit;
-use super::instance::{Instance, Placed, Rejection, TLAS_MARGIN, object_org_dir};
+use super::instance::{ALL_RAYS, Instance, Placed, Rejection, TLAS_MARGIN, object_org_dir};
 use super::quality::BuildQuality;
 use super::ray::{LocalRay, LocalRays, Ray, usable};
 use super::subnormal::flush;
@@ -49,6 +49,7 @@ struct Hot {
     to_object: DAffine3,
     blas: Option<Arc<Blas>>,
     id: u32,
+    mask: u32,
 }
 
 impl Hot {
@@ -57,6 +58,7 @@ impl Hot {
             to_object: p.to_object,
             blas: Some(p.blas.clone()),
             id,
+            mask: p.mask,
         }
     }
 
@@ -199,6 +201,7 @@ impl Scene {
         dirty.dedup();
         let mut structural = std::mem::take(&mut self.rebuild);
         let mut moved = 0;
+        let mut retags = Vec::new();
         for &id in &dirty {
             let new = self.instances[id as usize].map(|inst| {
                 let blas = self
@@ -209,6 +212,17 @@ impl Scene {
                 Placed::new(&inst, blas)
             });
             let slot = slot_mut(&mut self.placed, id);
+            // Only the mask changed (a BLAS refitted in place keeps its `Arc`, so the
+            // boxes are compared too): the TLAS stands, the hot record takes the mask.
+            let retagged = match (&*slot, &new) {
+                (Some(Ok(a)), Some(Ok(b))) => {
+                    a.to_world == b.to_world
+                        && Arc::ptr_eq(&a.blas, &b.blas)
+                        && a.world_box.min == b.world_box.min
+                        && a.world_box.max == b.world_box.max
+                }
+                _ => false,
+            };
             let was_live = matches!(slot, Some(Ok(_)));
             let was_rejected = matches!(slot, Some(Err(_)));
             let live = matches!(new, Some(Ok(_)));
@@ -219,6 +233,8 @@ impl Scene {
             *slot = new;
             if was_live != live {
                 structural = true;
+            } else if retagged {
+                retags.push(id);
             } else if live {
                 moved += 1;
             }
@@ -232,13 +248,7 @@ impl Scene {
         } else if moved > 0 {
             self.refitted += moved;
             for &id in &dirty {
-                let slot = self.slot_of.get(id as usize).copied().unwrap_or(NO_PRIM);
-                if let (Some(Some(Ok(p))), Some(h)) = (
-                    self.placed.get(id as usize),
-                    self.hot.get_mut(slot as usize),
-                ) {
-                    *h = Hot::new(id, p);
-                }
+                self.refresh_hot(id);
             }
             let placed = &self.placed;
             self.tlas.refit(|_, id| world_box(placed, id));
@@ -246,11 +256,27 @@ impl Scene {
         } else {
             TlasUpdate::Unchanged
         };
+        if tlas != TlasUpdate::Rebuilt {
+            for id in retags {
+                self.refresh_hot(id);
+            }
+        }
         Commit {
             tlas,
             instances_updated: dirty.len(),
             live: self.live,
             rejected: self.rejected,
+        }
+    }
+
+    /// Copies instance `id`'s committed state into its TLAS slot's hot record.
+    fn refresh_hot(&mut self, id: u32) {
+        let slot = self.slot_of.get(id as usize).copied().unwrap_or(NO_PRIM);
+        if let (Some(Some(Ok(p))), Some(h)) = (
+            self.placed.get(id as usize),
+            self.hot.get_mut(slot as usize),
+        ) {
+            *h = Hot::new(id, p);
         }
     }
 
@@ -288,18 +314,19 @@ impl Scene {
 
     /// The closest hit of `ray`.
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        self.intersect_filtered(ray, |_| true)
+        self.intersect_masked(ray, ALL_RAYS)
     }
 
-    /// The closest hit of `ray` among the instances `visible(id)` accepts (per-instance
-    /// visibility by ray type, say).
-    pub fn intersect_filtered(&self, ray: &Ray, visible: impl FnMut(u32) -> bool) -> Option<Hit> {
+    /// The closest hit of `ray` among the instances whose [`Instance::mask`] shares a bit
+    /// with `mask` (visibility by ray type). The mask sits with the instance's transform,
+    /// so the test costs no memory access of its own.
+    pub fn intersect_masked(&self, ray: &Ray, mask: u32) -> Option<Hit> {
         let (world, tmin, mut tmax) = world_ray(ray)?;
         let mut v = Nearest {
             scene: self,
             ray,
             tmin,
-            visible,
+            mask,
             rays: LocalRays::default(),
             best: None,
         };
@@ -310,10 +337,11 @@ impl Scene {
 
     /// Whether anything blocks `ray` between `tmin` and `tmax` (shadow rays).
     pub fn occluded(&self, ray: &Ray) -> bool {
-        self.occluded_filtered(ray, |_| true)
+        self.occluded_masked(ray, ALL_RAYS)
     }
 
-    pub fn occluded_filtered(&self, ray: &Ray, visible: impl FnMut(u32) -> bool) -> bool {
+    /// Whether an instance whose mask shares a bit with `mask` blocks `ray`.
+    pub fn occluded_masked(&self, ray: &Ray, mask: u32) -> bool {
         let Some((world, tmin, tmax)) = world_ray(ray) else {
             return false;
         };
@@ -321,7 +349,7 @@ impl Scene {
             scene: self,
             ray,
             tmin,
-            visible,
+            mask,
             rays: LocalRays::default(),
         };
         self.tlas.any(&world, tmax, &mut v)
@@ -353,16 +381,16 @@ impl Scene {
 }
 
 /// Closest-hit TLAS leaf: each instance's BLAS, in its object space.
-struct Nearest<'a, F> {
+struct Nearest<'a> {
     scene: &'a Scene,
     ray: &'a Ray,
     tmin: f32,
-    visible: F,
+    mask: u32,
     rays: LocalRays,
     best: Option<(u32, u32, TriHit)>,
 }
 
-impl<F: FnMut(u32) -> bool> Closest for Nearest<'_, F> {
+impl Closest for Nearest<'_> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, tmax: &mut f32) {
         for slot in first..first + count {
@@ -370,7 +398,7 @@ impl<F: FnMut(u32) -> bool> Closest for Nearest<'_, F> {
                 continue;
             };
             let Some(blas) = &h.blas else { continue };
-            if !(self.visible)(h.id) {
+            if h.mask & self.mask == 0 {
                 continue;
             }
             let Some(local) = h.local_ray(&mut self.rays, self.ray, self.tmin) else {
@@ -383,15 +411,15 @@ impl<F: FnMut(u32) -> bool> Closest for Nearest<'_, F> {
     }
 }
 
-struct Blocked<'a, F> {
+struct Blocked<'a> {
     scene: &'a Scene,
     ray: &'a Ray,
     tmin: f32,
-    visible: F,
+    mask: u32,
     rays: LocalRays,
 }
 
-impl<F: FnMut(u32) -> bool> Any for Blocked<'_, F> {
+impl Any for Blocked<'_> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, tmax: f32) -> bool {
         (first..first + count).any(|slot| {
@@ -399,7 +427,7 @@ impl<F: FnMut(u32) -> bool> Any for Blocked<'_, F> {
                 return false;
             };
             let Some(blas) = &h.blas else { return false };
-            (self.visible)(h.id)
+            h.mask & self.mask != 0
                 && h.local_ray(&mut self.rays, self.ray, self.tmin)
                     .is_some_and(|local| blas.occluded(&local, tmax))
         })

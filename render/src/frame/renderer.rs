@@ -15,7 +15,7 @@ use crate::camera::PixelRect;
 use crate::film::{Film, quantize};
 use crate::mesh::shading_normal;
 use glam::{DMat3, DMat4};
-use nodal_engine::resolve::{Value, effective};
+use nodal_engine::resolve::Value;
 use nodal_engine::snapshot::{GeometryRecord, InstanceRecord, RenderSnapshot};
 use nodal_nsi::{Code, Diagnostic, Level, Report, Values};
 use rayon::prelude::*;
@@ -41,7 +41,9 @@ struct InstanceInfo {
     transform: DMat4,
     /// Object-to-world for normals: the inverse transpose.
     normal: DMat3,
-    camera_visible: bool,
+    /// `nodal_shadevm::vm::ray` bits of the ray types that see it (`visibility.*`), the
+    /// scene's instance mask.
+    visibility: u32,
     id: u32,
     object_id: u32,
     prepared: Arc<Prepared>,
@@ -257,7 +259,9 @@ impl Renderer {
                 _ => self.instance_info(inst, &snap.geometries[inst.geometry], p),
             });
             let same = match (self.instances.get(i).and_then(Option::as_ref), &info) {
-                (Some(a), Some(b)) => a.slot == b.slot && a.transform == b.transform,
+                (Some(a), Some(b)) => {
+                    a.slot == b.slot && a.transform == b.transform && a.visibility == b.visibility
+                }
                 (None, None) => true,
                 _ => false,
             };
@@ -265,6 +269,7 @@ impl Renderer {
                 let instance = info.as_ref().map(|b| Instance {
                     geometry: b.slot,
                     transform: b.transform,
+                    mask: b.visibility,
                 });
                 self.scene.set_instance(i as u32, instance);
             }
@@ -391,15 +396,13 @@ impl Renderer {
     ) -> InstanceInfo {
         let transform = inst.world.at(0.0);
         let normal = DMat3::from_mat4(transform).inverse().transpose();
-        let camera_visible =
-            effective(&inst.attributes, "visibility.camera", &[]).is_none_or(|w| truthy(&w.value));
         InstanceInfo {
             world: inst.world.clone(),
             attributes: inst.attributes.clone(),
             slot: *slot,
             transform,
             normal,
-            camera_visible,
+            visibility: super::shading::visibility_mask(&inst.attributes),
             id: inst.id,
             object_id: hash(g.handle.as_bytes()),
             prepared: prepared.clone(),
@@ -705,12 +708,7 @@ impl Renderer {
                 tmin: cr.tmin,
                 tmax: cr.tmax,
             };
-            self.scene.intersect_filtered(&ray, |id| {
-                self.instances
-                    .get(id as usize)
-                    .and_then(Option::as_ref)
-                    .is_none_or(|i| i.camera_visible)
-            })
+            (self.scene).intersect_masked(&ray, nodal_shadevm::vm::ray::CAMERA)
         } else {
             None
         };

@@ -181,7 +181,6 @@ pub fn shade_instance(
         emissive,
         material,
         attributes: attrs.clone(),
-        visibility: visibility_mask(attrs),
         matte: flag(attrs, "matte"),
         // O(triangles): only for materials that ask (emitters normalise power by it).
         area: if uses_surfacearea(&material_ref) {

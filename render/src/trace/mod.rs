@@ -47,8 +47,6 @@ pub struct ShadeInstance {
     pub normal: DMat3,
     pub material: Arc<ShaderGroup>,
     pub attributes: Arc<ResolvedSet>,
-    /// `nodal_shadevm::vm::ray` bits of the ray types that see it (`visibility.*`).
-    pub visibility: u32,
     /// Camera rays see it as a holdout (`matte`).
     pub matte: bool,
     /// World-space surface area (`surfacearea()`).
@@ -92,13 +90,4 @@ pub struct ShadingScene<'a> {
     pub textures: &'a Arc<TextureSystem>,
     pub spaces: &'a crate::shading::Spaces,
     pub log: &'a dyn ShaderLog,
-}
-
-impl ShadingScene<'_> {
-    pub fn visible(&self, instance: u32, raytype: u32) -> bool {
-        self.instances
-            .get(instance as usize)
-            .and_then(Option::as_ref)
-            .is_some_and(|i| i.visibility & raytype != 0)
-    }
 }

@@ -162,9 +162,7 @@ pub fn trace_path(
     // Until the camera ray stops at a surface it does not pass through.
     let mut first = true;
     loop {
-        let hit = scene
-            .accel
-            .intersect_filtered(&r, |id| scene.visible(id, raytype));
+        let hit = scene.accel.intersect_masked(&r, raytype);
         let dir = r.dir.normalize_or_zero().as_vec3();
         let Some(hit) = hit else {
             let w = prev_pdf.map_or(1.0, |p| {
@@ -271,10 +269,7 @@ pub fn trace_path(
                     continue;
                 }
                 let shadow = shadow_ray(&hit, &ls);
-                if scene
-                    .accel
-                    .occluded_filtered(&shadow, |id| scene.visible(id, ray::SHADOW))
-                {
+                if scene.accel.occluded_masked(&shadow, ray::SHADOW) {
                     continue;
                 }
                 let w = if ls.delta {
