@@ -136,13 +136,35 @@ impl<'a> Lowerer<'a> {
         self.labels.len() - 1
     }
 
+    /// Places `l` at the end of the code. Jumps that would land on the next instruction go:
+    /// pruning and folding often leave an arm or a function tail empty, and such a jump
+    /// still costs a dispatch per shade.
     fn place(&mut self, l: Label) {
         self.labels[l] = Some(self.code.len() as u32);
+        while self.drop_trailing_jump() {}
     }
 
     pub fn jump(&mut self, l: Label) {
         self.patches.push((self.code.len(), l));
         self.code.push(Inst::Jump(u32::MAX));
+    }
+
+    /// Removes the last instruction when it is a jump to the position right after it, and
+    /// moves the labels placed there onto the code that now follows; `true` if it did.
+    fn drop_trailing_jump(&mut self) -> bool {
+        let end = self.code.len();
+        let Some(&(at, label)) = self.patches.last() else {
+            return false;
+        };
+        if at + 1 != end || self.labels[label] != Some(end as u32) {
+            return false;
+        }
+        self.patches.pop();
+        self.code.pop();
+        for l in self.labels.iter_mut().filter(|l| **l == Some(end as u32)) {
+            *l = Some(at as u32);
+        }
+        true
     }
 
     fn jump_if_zero(&mut self, cond: u32, l: Label) {
@@ -396,5 +418,44 @@ impl<'a> Lowerer<'a> {
 
     pub fn base(&self, id: SymbolId) -> BaseType {
         self.sym(id).ty.base
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::closure::ClosureRegistry;
+    use crate::vm::inst::Inst;
+    use crate::vm::{ConnectionSpec, LayerSpec, ParamValue, ShaderGroup};
+
+    /// standardsurface without coat, pruned, leaves arms empty (the closures it would build
+    /// are gone); none of its jumps may land on the instruction after it.
+    #[test]
+    fn no_jump_lands_on_the_next_instruction() {
+        let lib = |n: &str| crate::library::get(n).expect("a library shader");
+        let layers = [
+            LayerSpec {
+                name: "noise".into(),
+                shader: lib("fbm"),
+                values: vec![],
+            },
+            LayerSpec {
+                name: "material".into(),
+                shader: lib("standardsurface"),
+                values: vec![("coat".into(), ParamValue::Float(vec![0.0]))],
+            },
+        ];
+        let conn = ConnectionSpec {
+            src_layer: "noise".into(),
+            src_param: "Fout".into(),
+            dst_layer: "material".into(),
+            dst_param: "specular_roughness".into(),
+        };
+        let g = ShaderGroup::build_pruned(&layers, &[conn], ClosureRegistry::standard())
+            .expect("the network builds");
+        for (pc, inst) in g.code.iter().enumerate() {
+            if let Inst::Jump(t) | Inst::JumpIfZero { target: t, .. } = inst {
+                assert_ne!(*t as usize, pc + 1, "{pc}: {inst:?}");
+            }
+        }
     }
 }
