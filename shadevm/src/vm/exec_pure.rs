@@ -25,6 +25,9 @@ pub(crate) fn is_pure(inst: &Inst) -> bool {
             | Inst::CmpI { .. }
             | Inst::CopyF { .. }
             | Inst::CopyF1 { .. }
+            | Inst::Unary3 { .. }
+            | Inst::Binary3 { .. }
+            | Inst::CopyF3 { .. }
             | Inst::Diag { .. }
             | Inst::CopyI { .. }
             | Inst::CopyS { .. }
@@ -57,6 +60,24 @@ pub(crate) fn pure(r: &mut Regs, inst: &Inst) -> bool {
             r.f[*dst as usize] = super::math::binary(*f, r.f[*a as usize], r.f[*b as usize]);
         }
         Inst::CopyF1 { dst, src } => r.f[*dst as usize] = r.f[*src as usize],
+        // Value by value in order, as the general forms go, so a destination overlapping
+        // an operand reads what they would.
+        Inst::Unary3 { f, dst, a } => {
+            for k in 0..3 {
+                r.f[(*dst + k) as usize] = super::math::unary(*f, r.f[a.at(k)]);
+            }
+        }
+        Inst::Binary3 { f, dst, a, b } => {
+            for k in 0..3 {
+                let v = super::math::binary(*f, r.f[a.at(k)], r.f[b.at(k)]);
+                r.f[(*dst + k) as usize] = v;
+            }
+        }
+        Inst::CopyF3 { dst, src } => {
+            for k in 0..3 {
+                r.f[(*dst + k) as usize] = r.f[src.at(k)];
+            }
+        }
         Inst::Binary { f, dst, a, b } => {
             let ff = &mut r.f;
             if dst.dstride == 0 {
@@ -190,5 +211,109 @@ fn int_op(f: IOp, x: i32, y: i32) -> i32 {
         IOp::Max => x.max(y),
         IOp::And => (x != 0 && y != 0) as i32,
         IOp::Or => (x != 0 || y != 0) as i32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vm::inst::{Bin, Un};
+    use crate::vm::layout::F;
+
+    fn f(off: u32, n: u32, dstride: u32) -> F {
+        F { off, n, dstride }
+    }
+
+    /// The specialised forms leave the registers as the general ones do, bit for bit, on
+    /// broadcasts, operands with partials and destinations overlapping an operand.
+    #[test]
+    fn specialised_forms_equal_the_general_ones() {
+        let image = Regs {
+            f: (0..64).map(|k| (k as f32 * 0.37).sin() * 3.0).collect(),
+            ..Regs::default()
+        };
+        let v = |off| f(off, 3, 0);
+        let cases = [
+            Inst::Unary {
+                f: Un::Neg,
+                dst: v(40),
+                a: v(0),
+            },
+            Inst::Unary {
+                f: Un::Sqrt,
+                dst: v(40),
+                a: f(3, 3, 3),
+            },
+            Inst::Unary {
+                f: Un::Abs,
+                dst: v(1),
+                a: v(0),
+            },
+            Inst::Unary {
+                f: Un::Floor,
+                dst: f(40, 1, 0),
+                a: f(5, 3, 3),
+            },
+            Inst::Binary {
+                f: Bin::Mul,
+                dst: v(40),
+                a: v(0),
+                b: f(7, 1, 0),
+            },
+            Inst::Binary {
+                f: Bin::Mul,
+                dst: v(0),
+                a: v(0),
+                b: f(1, 1, 0),
+            },
+            Inst::Binary {
+                f: Bin::Div,
+                dst: v(2),
+                a: f(3, 1, 0),
+                b: v(0),
+            },
+            Inst::Binary {
+                f: Bin::Fmod,
+                dst: v(40),
+                a: f(9, 3, 3),
+                b: v(20),
+            },
+            Inst::Binary {
+                f: Bin::Sub,
+                dst: f(40, 1, 0),
+                a: f(9, 1, 1),
+                b: v(20),
+            },
+            Inst::CopyF {
+                dst: v(40),
+                src: f(2, 1, 0),
+            },
+            Inst::CopyF {
+                dst: v(1),
+                src: v(0),
+            },
+            Inst::CopyF {
+                dst: v(40),
+                src: f(10, 3, 3),
+            },
+            Inst::CopyF {
+                dst: f(40, 1, 0),
+                src: f(10, 1, 1),
+            },
+        ];
+        for general in cases {
+            let special = general.clone().specialised();
+            assert!(
+                !matches!(
+                    special,
+                    Inst::Unary { .. } | Inst::Binary { .. } | Inst::CopyF { .. }
+                ),
+                "{general:?} has a specialised form"
+            );
+            let (mut a, mut b) = (image.clone(), image.clone());
+            assert!(pure(&mut a, &general) && pure(&mut b, &special));
+            let bits = |r: &Regs| r.f.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "{general:?} as {special:?}");
+        }
     }
 }

@@ -125,6 +125,21 @@ pub enum MatSrc {
     Spaces { from: u32, to: u32 },
 }
 
+/// An operand of the three-value instructions ([`Unary3`](Inst::Unary3) and its kin): value
+/// `k` is float register `off + step·k`, `step` 0 broadcasting a one-value operand.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct V3 {
+    pub off: u32,
+    pub step: u32,
+}
+
+impl V3 {
+    #[inline(always)]
+    pub fn at(self, k: u32) -> usize {
+        (self.off + self.step * k) as usize
+    }
+}
+
 /// One value of any class, for printf-family arguments and closure arguments.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Val {
@@ -270,6 +285,19 @@ pub enum Inst {
         a: u32,
         b: u32,
     },
+    /// [`Unary`](Inst::Unary) of three values (a colour or a vector) without partials.
+    Unary3 {
+        f: Un,
+        dst: u32,
+        a: V3,
+    },
+    /// [`Binary`](Inst::Binary) of three values without partials.
+    Binary3 {
+        f: Bin,
+        dst: u32,
+        a: V3,
+        b: V3,
+    },
     FTest {
         f: FTest,
         dst: u32,
@@ -322,6 +350,11 @@ pub enum Inst {
     CopyF1 {
         dst: u32,
         src: u32,
+    },
+    /// [`CopyF`](Inst::CopyF) of three values without partials.
+    CopyF3 {
+        dst: u32,
+        src: V3,
     },
     /// A float times the identity.
     Diag {
@@ -541,6 +574,13 @@ impl Inst {
     /// broadcast test nor the partials' bookkeeping of the general forms.
     pub fn specialised(self) -> Inst {
         let scalar = |dst: F| dst.n == 1 && !dst.has_derivs();
+        // Colours and vectors come next; their operands are three values or one broadcast
+        // (only partials are read past a value, and these destinations take none).
+        let triple = |dst: F| dst.n == 3 && !dst.has_derivs();
+        let v3 = |o: F| V3 {
+            off: o.off,
+            step: (o.n != 1) as u32,
+        };
         // With one destination value, every operand is read at its own offset (a one-value
         // operand broadcasts, a wider one gives its first value).
         match self {
@@ -558,6 +598,21 @@ impl Inst {
             Inst::CopyF { dst, src } if scalar(dst) => Inst::CopyF1 {
                 dst: dst.off,
                 src: src.off,
+            },
+            Inst::Unary { f, dst, a } if triple(dst) => Inst::Unary3 {
+                f,
+                dst: dst.off,
+                a: v3(a),
+            },
+            Inst::Binary { f, dst, a, b } if triple(dst) => Inst::Binary3 {
+                f,
+                dst: dst.off,
+                a: v3(a),
+                b: v3(b),
+            },
+            Inst::CopyF { dst, src } if triple(dst) => Inst::CopyF3 {
+                dst: dst.off,
+                src: v3(src),
             },
             other => other,
         }
