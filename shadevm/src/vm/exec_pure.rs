@@ -4,7 +4,7 @@
 
 use super::access::{D, get, getd, putd};
 use super::exec::{cmp, copy_f};
-use super::inst::{Cmp, FTest, IOp, IUn, Inst};
+use super::inst::{Bin, Cmp, FTest, IOp, IUn, Inst};
 use super::layout::Regs;
 
 /// Whether [`pure`] runs `inst`.
@@ -25,6 +25,10 @@ pub(crate) fn is_pure(inst: &Inst) -> bool {
             | Inst::CmpI { .. }
             | Inst::CopyF { .. }
             | Inst::CopyF1 { .. }
+            | Inst::AddS { .. }
+            | Inst::SubS { .. }
+            | Inst::MulS { .. }
+            | Inst::DivS { .. }
             | Inst::Unary3 { .. }
             | Inst::Binary3 { .. }
             | Inst::CopyF3 { .. }
@@ -56,9 +60,11 @@ pub(crate) fn pure(r: &mut Regs, inst: &Inst) -> bool {
         Inst::UnaryS { f, dst, a } => {
             r.f[*dst as usize] = super::math::unary(*f, r.f[*a as usize]);
         }
-        Inst::BinaryS { f, dst, a, b } => {
-            r.f[*dst as usize] = super::math::binary(*f, r.f[*a as usize], r.f[*b as usize]);
-        }
+        Inst::BinaryS { f, dst, a, b } => binary_s(r, *f, *dst, *a, *b),
+        Inst::AddS { dst, a, b } => binary_s(r, Bin::Add, *dst, *a, *b),
+        Inst::SubS { dst, a, b } => binary_s(r, Bin::Sub, *dst, *a, *b),
+        Inst::MulS { dst, a, b } => binary_s(r, Bin::Mul, *dst, *a, *b),
+        Inst::DivS { dst, a, b } => binary_s(r, Bin::Div, *dst, *a, *b),
         Inst::CopyF1 { dst, src } => r.f[*dst as usize] = r.f[*src as usize],
         // Value by value in order, as the general forms go, so a destination overlapping
         // an operand reads what they would.
@@ -182,6 +188,12 @@ pub(crate) fn pure(r: &mut Regs, inst: &Inst) -> bool {
     true
 }
 
+/// One-value `f`; inlined, so a constant `f` leaves just its operation.
+#[inline(always)]
+fn binary_s(r: &mut Regs, f: Bin, dst: u32, a: u32, b: u32) {
+    r.f[dst as usize] = super::math::binary(f, r.f[a as usize], r.f[b as usize]);
+}
+
 fn int_op(f: IOp, x: i32, y: i32) -> i32 {
     match f {
         IOp::Add => x.wrapping_add(y),
@@ -283,6 +295,31 @@ mod tests {
                 dst: f(40, 1, 0),
                 a: f(9, 1, 1),
                 b: v(20),
+            },
+            Inst::Binary {
+                f: Bin::Add,
+                dst: f(40, 1, 0),
+                a: f(3, 1, 0),
+                b: f(4, 1, 0),
+            },
+            Inst::Binary {
+                f: Bin::Mul,
+                dst: f(3, 1, 0),
+                a: f(3, 1, 0),
+                b: f(6, 3, 3),
+            },
+            // f[0] is zero: OSL's safe division gives 0.
+            Inst::Binary {
+                f: Bin::Div,
+                dst: f(40, 1, 0),
+                a: f(3, 1, 0),
+                b: f(0, 1, 0),
+            },
+            Inst::Binary {
+                f: Bin::Max,
+                dst: f(40, 1, 0),
+                a: f(3, 1, 0),
+                b: f(5, 1, 0),
             },
             Inst::CopyF {
                 dst: v(40),

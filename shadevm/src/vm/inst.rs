@@ -285,6 +285,29 @@ pub enum Inst {
         a: u32,
         b: u32,
     },
+    /// [`BinaryS`](Inst::BinaryS) of the four arithmetic operations, each its own
+    /// instruction: they are most of a shade's arithmetic, and the interpreter's one
+    /// dispatch then picks the operation too (a second branch on `f` mispredicts often).
+    AddS {
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
+    SubS {
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
+    MulS {
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
+    DivS {
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
     /// [`Unary`](Inst::Unary) of three values (a colour or a vector) without partials.
     Unary3 {
         f: Un,
@@ -589,12 +612,16 @@ impl Inst {
                 dst: dst.off,
                 a: a.off,
             },
-            Inst::Binary { f, dst, a, b } if scalar(dst) => Inst::BinaryS {
-                f,
-                dst: dst.off,
-                a: a.off,
-                b: b.off,
-            },
+            Inst::Binary { f, dst, a, b } if scalar(dst) => {
+                let (dst, a, b) = (dst.off, a.off, b.off);
+                match f {
+                    Bin::Add => Inst::AddS { dst, a, b },
+                    Bin::Sub => Inst::SubS { dst, a, b },
+                    Bin::Mul => Inst::MulS { dst, a, b },
+                    Bin::Div => Inst::DivS { dst, a, b },
+                    f => Inst::BinaryS { f, dst, a, b },
+                }
+            }
             Inst::CopyF { dst, src } if scalar(dst) => Inst::CopyF1 {
                 dst: dst.off,
                 src: src.off,

@@ -189,6 +189,7 @@ pub fn unary_d(f: Un, x: D) -> D {
     D::new(v, s * x.dx, s * x.dy)
 }
 
+#[inline]
 pub fn binary(f: Bin, a: f32, b: f32) -> f32 {
     match f {
         Bin::Add => a + b,
