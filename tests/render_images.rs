@@ -12,57 +12,17 @@
 
 use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
 use glam::{DMat4, DVec2, DVec3};
-use nodal_engine::Engine;
-use nodal_nsi::ascii::read_stream;
-use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
-use nodal_render::frame::{FrameReport, Renderer};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 mod mesh_support;
+mod session_support;
 
 use mesh_support::Mesh;
+use nodal_nsi::Level;
+use session_support::Session;
 
 // --- Running scenes ------------------------------------------------------------------
-
-/// An engine and a renderer kept across frames, with every diagnostic collected.
-struct Session {
-    engine: Engine,
-    renderer: Renderer,
-    report: Arc<Collect>,
-}
-
-impl Session {
-    fn new() -> Session {
-        let report = Arc::new(Collect::default());
-        Session {
-            engine: Engine::new(report.clone()),
-            renderer: Renderer::new(),
-            report,
-        }
-    }
-
-    fn apply(&mut self, nsi: &str) {
-        read_stream(nsi.as_bytes(), "<test>", &mut self.engine, &*self.report);
-    }
-
-    fn frame(&mut self) -> FrameReport {
-        self.engine.synchronize();
-        let snapshot = self.engine.snapshot();
-        self.renderer.render(&snapshot, &*self.report, None)
-    }
-
-    /// Diagnostics of warning level and above since the last call.
-    fn problems(&self) -> Vec<Diagnostic> {
-        self.report
-            .take()
-            .into_iter()
-            .filter(|d| d.level >= Level::Warning)
-            .collect()
-    }
-}
 
 /// Renders a scene once, requiring that nothing was worth a warning.
 fn render(nsi: &str) {

@@ -2,41 +2,10 @@
 //! touches only the TLAS, a `P` edit with the same topology refits that one BLAS, a
 //! topology edit rebuilds that one BLAS, a shader or attribute edit builds no BVH.
 
-use nodal_engine::Engine;
-use nodal_nsi::ascii::read_stream;
-use nodal_nsi::diagnostic::Collect;
+mod session_support;
+
 use nodal_render::accel::TlasUpdate;
-use nodal_render::frame::{FrameReport, Renderer};
-use std::sync::Arc;
-
-struct Session {
-    engine: Engine,
-    renderer: Renderer,
-    report: Arc<Collect>,
-}
-
-impl Session {
-    fn new(nsi: &str) -> Session {
-        let report = Arc::new(Collect::default());
-        let mut s = Session {
-            engine: Engine::new(report.clone()),
-            renderer: Renderer::new(),
-            report,
-        };
-        s.edit(nsi);
-        s
-    }
-
-    fn edit(&mut self, nsi: &str) {
-        read_stream(nsi.as_bytes(), "<test>", &mut self.engine, &*self.report);
-    }
-
-    fn frame(&mut self) -> FrameReport {
-        self.engine.synchronize();
-        let snapshot = self.engine.snapshot();
-        self.renderer.render(&snapshot, &*self.report, None)
-    }
-}
+use session_support::Session;
 
 const SCENE: &str = r#"
 Create "a" "mesh"
@@ -62,7 +31,7 @@ Connect "drv" "" "z" "outputdrivers"
 
 #[test]
 fn each_kind_of_edit_does_only_its_own_bvh_work() {
-    let mut s = Session::new(SCENE);
+    let mut s = Session::from_nsi(SCENE);
     let first = s.frame();
     assert_eq!((first.blas_built, first.blas_refit), (2, 0), "{first:?}");
     assert_eq!(first.tlas, Some(TlasUpdate::Rebuilt));
@@ -76,18 +45,18 @@ fn each_kind_of_edit_does_only_its_own_bvh_work() {
     );
 
     // A transform edit: no BLAS work, the TLAS follows.
-    s.edit(r#"SetAttribute "tb" "transformationmatrix" "doublematrix" 1 [ 1 0 0 0 0 1 0 0 0 0 1 0 0.5 0 0 1 ]"#);
+    s.apply(r#"SetAttribute "tb" "transformationmatrix" "doublematrix" 1 [ 1 0 0 0 0 1 0 0 0 0 1 0 0.5 0 0 1 ]"#);
     let moved = s.frame();
     assert_eq!((moved.blas_built, moved.blas_refit), (0, 0), "{moved:?}");
     assert_ne!(moved.tlas, Some(TlasUpdate::Unchanged));
 
     // Same topology, new points: one refit.
-    s.edit(r#"SetAttribute "a" "P" "point" 4 [ -1 -1 0.5  1 -1 0  1 1 0  -1 1 0 ]"#);
+    s.apply(r#"SetAttribute "a" "P" "point" 4 [ -1 -1 0.5  1 -1 0  1 1 0  -1 1 0 ]"#);
     let refit = s.frame();
     assert_eq!((refit.blas_built, refit.blas_refit), (0, 1), "{refit:?}");
 
     // New topology: one build.
-    s.edit(r#"SetAttribute "b" "nvertices" "int" 1 4 "P" "point" 4 [ 0 0 -1  1 0 -1  1 1 -1  0 1 -1 ]"#);
+    s.apply(r#"SetAttribute "b" "nvertices" "int" 1 4 "P" "point" 4 [ 0 0 -1  1 0 -1  1 1 -1  0 1 -1 ]"#);
     let rebuilt = s.frame();
     assert_eq!(
         (rebuilt.blas_built, rebuilt.blas_refit),
@@ -96,7 +65,7 @@ fn each_kind_of_edit_does_only_its_own_bvh_work() {
     );
 
     // A shader parameter and an attribute: no BVH work.
-    s.edit(r#"SetAttribute "sh" "Kd" "float" 1 0.3 SetAttribute "attr" "matte" "int" 1 1"#);
+    s.apply(r#"SetAttribute "sh" "Kd" "float" 1 0.3 SetAttribute "attr" "matte" "int" 1 1"#);
     let shading = s.frame();
     assert_eq!(
         (shading.blas_built, shading.blas_refit, shading.tlas),
@@ -105,7 +74,7 @@ fn each_kind_of_edit_does_only_its_own_bvh_work() {
     );
 
     // A second instance of "a" reuses its BLAS.
-    s.edit(r#"Create "ta2" "transform" Connect "a" "" "ta2" "objects" Connect "ta2" "" ".root" "objects""#);
+    s.apply(r#"Create "ta2" "transform" Connect "a" "" "ta2" "objects" Connect "ta2" "" ".root" "objects""#);
     let instanced = s.frame();
     assert_eq!(
         (instanced.blas_built, instanced.blas_refit),

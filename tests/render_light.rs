@@ -18,6 +18,7 @@
 
 mod light_support;
 mod mesh_support;
+mod session_support;
 
 use glam::{DMat4, DVec3};
 use light_support::*;

@@ -4,51 +4,11 @@
 //! sky is exactly its albedo (single bounce; the plane sees nothing but sky), so values are
 //! checked against numbers, not against earlier renders.
 
+mod session_support;
+
 use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
-use nodal_engine::Engine;
-use nodal_nsi::ascii::read_stream;
-use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
-use nodal_render::frame::{FrameReport, Renderer};
+use session_support::Session;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-
-struct Session {
-    engine: Engine,
-    renderer: Renderer,
-    report: Arc<Collect>,
-}
-
-impl Session {
-    fn new(nsi: &str) -> Session {
-        let report = Arc::new(Collect::default());
-        let mut s = Session {
-            engine: Engine::new(report.clone()),
-            renderer: Renderer::new(),
-            report,
-        };
-        s.apply(nsi);
-        s
-    }
-
-    fn apply(&mut self, nsi: &str) {
-        read_stream(nsi.as_bytes(), "<test>", &mut self.engine, &*self.report);
-    }
-
-    fn frame(&mut self) -> FrameReport {
-        self.engine.synchronize();
-        let snapshot = self.engine.snapshot();
-        self.renderer.render(&snapshot, &*self.report, None)
-    }
-
-    fn problems(&self) -> Vec<Diagnostic> {
-        self.report
-            .take()
-            .into_iter()
-            .filter(|d| d.level >= Level::Warning)
-            .collect()
-    }
-}
 
 fn out_path(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("nodal-render-shading-{}", std::process::id()));
@@ -192,7 +152,7 @@ fn only_the_changed_network_is_recompiled() {
         &layer("ci", "shader", "Ci"),
         &path,
     );
-    let mut s = Session::new(&nsi);
+    let mut s = Session::from_nsi(&nsi);
     let f = s.frame();
     assert!(s.problems().is_empty());
     // Three networks: the two materials and the sky's.
@@ -229,7 +189,7 @@ fn a_broken_network_is_reported_once_and_shades_with_the_default_material() {
 SetAttribute "bad" "shaderfilename" "string" 1 "no/such/shader"
 Connect "bad" "" "aL" "surfaceshader""#;
     let nsi = planes(broken, "", &layer("ci", "shader", "Ci"), &path);
-    let mut s = Session::new(&nsi);
+    let mut s = Session::from_nsi(&nsi);
     let f = s.frame();
     assert_eq!(f.shaders.failed, 1);
     let problems = s.problems();
@@ -265,7 +225,7 @@ Connect "aov" "" "aL" "surfaceshader""#
     ]
     .join("\n");
     let nsi = planes(&left, &lambert("matR", "aR", 0.5), &layers, &path);
-    let mut s = Session::new(&nsi);
+    let mut s = Session::from_nsi(&nsi);
     s.frame();
     assert!(s.problems().is_empty());
     let img = read(&path);
@@ -328,7 +288,7 @@ Connect "tilt" "" "onlyB" "lightset""#
         &path,
     )
     .replace(r#"Connect "env" "" ".root" "objects""#, "");
-    let mut s = Session::new(&nsi);
+    let mut s = Session::from_nsi(&nsi);
     s.frame();
     assert!(s.problems().is_empty(), "{:#?}", s.problems());
     let img = read(&path);
@@ -409,7 +369,7 @@ SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{}"
         path.display(),
         layer("ci", "shader", "Ci")
     );
-    let mut s = Session::new(&nsi);
+    let mut s = Session::from_nsi(&nsi);
     s.frame();
     assert!(s.problems().is_empty(), "{:#?}", s.problems());
     let img = read(&path);
@@ -440,7 +400,7 @@ Connect "em" "" "aL" "surfaceshader""#;
         &layer("ci", "shader", "Ci"),
         &path,
     );
-    let mut s = Session::new(&nsi);
+    let mut s = Session::from_nsi(&nsi);
     s.frame();
     let img = read(&path);
     let want = 4.0841 / (std::f32::consts::PI * 1.3);
@@ -477,7 +437,7 @@ Connect "probe" "" ".root" "objects""#,
             &layer("ci", "shader", "Ci"),
             &path,
         );
-        let mut s = Session::new(&nsi);
+        let mut s = Session::from_nsi(&nsi);
         s.frame();
         let problems = s.problems();
         assert!(problems.is_empty(), "{space}: {problems:#?}");
@@ -552,7 +512,7 @@ Connect "oa" "" "occ" "geometryattributes"
     let lit = 0.5 / std::f32::consts::PI;
     // Direct light only (diffuse depth 0): the delta light gives exactly ρE/π or 0.
     for (attrs, want) in [("", 0.0), (r#""visibility.transmission" "int" 1 0"#, lit)] {
-        let mut s = Session::new(&scene(attrs));
+        let mut s = Session::from_nsi(&scene(attrs));
         s.frame();
         assert!(s.problems().is_empty(), "{:#?}", s.problems());
         let m = mean_columns(channel(&read(&path), "ci.G"), 24, LEFT.0, LEFT.1);
@@ -618,7 +578,7 @@ Connect "ss" "" "aL" "surfaceshader""#,
             );
             let nsi = planes(&left, &lambert("matR", "aR", 0.5), &layer("ci", "shader", "Ci"), &path)
                 .replace("\"oversampling\" \"int\" 1 256", "\"oversampling\" \"int\" 1 4");
-            let mut s = Session::new(&nsi);
+            let mut s = Session::from_nsi(&nsi);
             s.frame();
             let img = read(&path);
             for c in ["ci.R", "ci.G", "ci.B"] {

@@ -10,61 +10,14 @@
 
 #![allow(dead_code)]
 
+use crate::session_support::Session;
 use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
 use glam::{DMat4, DVec3};
-use nodal_engine::Engine;
-use nodal_nsi::ascii::read_stream;
-use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
-use nodal_render::frame::{FrameReport, Renderer};
+use nodal_nsi::Diagnostic;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 // --- Running scenes ------------------------------------------------------------------
-
-/// An engine and a renderer, with every diagnostic collected.
-pub struct Session {
-    engine: Engine,
-    renderer: Renderer,
-    report: Arc<Collect>,
-}
-
-impl Default for Session {
-    fn default() -> Self {
-        Session::new()
-    }
-}
-
-impl Session {
-    pub fn new() -> Session {
-        let report = Arc::new(Collect::default());
-        Session {
-            engine: Engine::new(report.clone()),
-            renderer: Renderer::new(),
-            report,
-        }
-    }
-
-    pub fn apply(&mut self, nsi: &str) {
-        read_stream(nsi.as_bytes(), "<test>", &mut self.engine, &*self.report);
-    }
-
-    pub fn frame(&mut self) -> FrameReport {
-        self.engine.synchronize();
-        let snapshot = self.engine.snapshot();
-        self.renderer.render(&snapshot, &*self.report, None)
-    }
-
-    /// Diagnostics of warning level and above since the last call.
-    pub fn problems(&self) -> Vec<Diagnostic> {
-        self.report
-            .take()
-            .into_iter()
-            .filter(|d| d.level >= Level::Warning)
-            .collect()
-    }
-}
 
 /// A fresh, unique output path under the system's temporary directory.
 pub fn out_path(name: &str) -> PathBuf {
