@@ -16,6 +16,9 @@
 //! Run: `cargo bench --bench shade`. Prints the rates and the ratio (best of 5), then
 //! criterion's figures.
 
+#[path = "common/terrain.rs"]
+mod terrain;
+
 use criterion::{Criterion, Throughput};
 use glam::{DVec3, Vec3};
 use nodal_engine::Engine;
@@ -32,10 +35,9 @@ use nodal_shadevm::vm::{
 };
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use terrain::{EYE, camera, points, tile_order, triangles};
 
-const GRID: u32 = 708;
 const RES: u32 = 256;
-const TILE: u32 = 16;
 
 struct Quiet;
 
@@ -49,34 +51,17 @@ impl ShaderLog for Quiet {
 
 /// `trace`'s displaced grid over [-1, 1]² as an NSI mesh with per-vertex `st` in [0, 1]².
 fn terrain() -> Vec<Arg> {
-    let n = GRID;
-    let mut p = Vec::with_capacity(((n + 1) * (n + 1)) as usize);
-    let mut st = Vec::with_capacity(((n + 1) * (n + 1) * 2) as usize);
-    for j in 0..=n {
-        for i in 0..=n {
-            let (x, y) = (
-                i as f32 / n as f32 * 2.0 - 1.0,
-                j as f32 / n as f32 * 2.0 - 1.0,
-            );
-            let z = 0.12 * (3.0 * x).sin() * (2.5 * y).cos()
-                + 0.03 * (17.0 * x + 11.0 * y).sin()
-                + 0.01 * (53.0 * x).cos() * (47.0 * y).sin();
-            p.push([x, y, z]);
-            st.extend_from_slice(&[0.5 * x + 0.5, 0.5 * y + 0.5]);
-        }
-    }
-    let id = |i: u32, j: u32| (j * (n + 1) + i) as i32;
-    let mut idx = Vec::with_capacity((6 * n * n) as usize);
-    for j in 0..n {
-        for i in 0..n {
-            idx.extend_from_slice(&[id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            idx.extend_from_slice(&[id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
+    let p = points();
+    let st: Vec<f32> = p
+        .iter()
+        .flat_map(|q| [0.5 * q[0] + 0.5, 0.5 * q[1] + 0.5])
+        .collect();
+    let tris = triangles();
+    let idx: Vec<i32> = tris.iter().flatten().map(|&i| i as i32).collect();
     vec![
         Arg::triples("P", Type::Point, &p),
         Arg::integer("P.indices", &idx),
-        Arg::integer("nvertices", &vec![3; (2 * n * n) as usize]),
+        Arg::integer("nvertices", &vec![3; tris.len()]),
         Arg::float("st", &st).array_len(2),
     ]
 }
@@ -138,28 +123,13 @@ fn scene(p: &Prepared) -> Scene {
 /// `trace`'s camera at RES² pixels, in tile order; with each ray, its right and lower
 /// neighbours' directions (for P's screen derivatives).
 fn camera_rays() -> Vec<(Ray, DVec3, DVec3)> {
-    let eye = DVec3::new(0.0, -1.7, 0.8);
-    let forward = (DVec3::new(0.0, 0.2, -0.1) - eye).normalize();
-    let right = forward.cross(DVec3::Z).normalize();
-    let up = right.cross(forward);
-    let tan = (50f64.to_radians() / 2.0).tan();
-    let dir = |x: f64, y: f64| {
-        let sx = ((x + 0.5) / RES as f64 * 2.0 - 1.0) * tan;
-        let sy = (1.0 - (y + 0.5) / RES as f64 * 2.0) * tan;
-        (forward + right * sx + up * sy).normalize()
-    };
-    let mut rays = Vec::with_capacity((RES * RES) as usize);
-    for ty in (0..RES).step_by(TILE as usize) {
-        for tx in (0..RES).step_by(TILE as usize) {
-            for y in ty..ty + TILE {
-                for x in tx..tx + TILE {
-                    let (x, y) = (x as f64, y as f64);
-                    rays.push((Ray::new(eye, dir(x, y)), dir(x + 1.0, y), dir(x, y + 1.0)));
-                }
-            }
-        }
-    }
-    rays
+    let dir = camera(RES);
+    tile_order(RES)
+        .map(|(x, y)| {
+            let (x, y) = (x as f64, y as f64);
+            (Ray::new(EYE, dir(x, y)), dir(x + 1.0, y), dir(x, y + 1.0))
+        })
+        .collect()
 }
 
 /// One shading point: the globals and the barycentrics the services interpolate at.

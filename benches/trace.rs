@@ -10,8 +10,11 @@
 //! Run: `cargo bench --bench trace`. It first prints one table (each cell the best of 3
 //! runs, measured in this run), then criterion's figures.
 
+#[path = "common/terrain.rs"]
+mod terrain;
+
 use criterion::{Criterion, Throughput, criterion_group};
-use glam::{DVec3, Vec3A};
+use glam::Vec3A;
 use nodal_render::accel::{ALL_RAYS, Blas, BuildQuality, Instance, Ray, Scene};
 use obvhs::BvhBuildParams;
 use obvhs::ray::{Ray as ORay, RayHit};
@@ -19,64 +22,26 @@ use obvhs::triangle::Triangle;
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use terrain::{EYE, TILE, camera, points, tile_order, triangles};
 
-const GRID: u32 = 708;
 const RES: u32 = 1024;
-const TILE: u32 = 16;
 
-/// A displaced grid over [-1, 1]²: hills and ripples, 2·GRID² triangles.
+/// The terrain's points as flat xyz, and its triangles.
 fn terrain() -> (Vec<f32>, Vec<[u32; 3]>) {
-    let n = GRID;
-    let mut p = Vec::with_capacity(((n + 1) * (n + 1) * 3) as usize);
-    for j in 0..=n {
-        for i in 0..=n {
-            let (x, y) = (
-                i as f32 / n as f32 * 2.0 - 1.0,
-                j as f32 / n as f32 * 2.0 - 1.0,
-            );
-            let z = 0.12 * (3.0 * x).sin() * (2.5 * y).cos()
-                + 0.03 * (17.0 * x + 11.0 * y).sin()
-                + 0.01 * (53.0 * x).cos() * (47.0 * y).sin();
-            p.extend_from_slice(&[x, y, z]);
-        }
-    }
-    let id = |i: u32, j: u32| j * (n + 1) + i;
-    let mut t = Vec::with_capacity((2 * n * n) as usize);
-    for j in 0..n {
-        for i in 0..n {
-            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    (p, t)
+    (points().concat(), triangles())
 }
 
-/// A pinhole camera above the terrain looking across it, its rays in tile order.
+/// The camera's rays, in tile order.
 fn camera_rays() -> Vec<Ray> {
     camera_rays_at(RES)
 }
 
 /// The same camera's rays at `res`² pixels.
 fn camera_rays_at(res: u32) -> Vec<Ray> {
-    let eye = DVec3::new(0.0, -1.7, 0.8);
-    let forward = (DVec3::new(0.0, 0.2, -0.1) - eye).normalize();
-    let right = forward.cross(DVec3::Z).normalize();
-    let up = right.cross(forward);
-    let tan = (50f64.to_radians() / 2.0).tan();
-    let mut rays = Vec::with_capacity((res * res) as usize);
-    for ty in (0..res).step_by(TILE as usize) {
-        for tx in (0..res).step_by(TILE as usize) {
-            for y in ty..ty + TILE {
-                for x in tx..tx + TILE {
-                    let sx = ((x as f64 + 0.5) / res as f64 * 2.0 - 1.0) * tan;
-                    let sy = (1.0 - (y as f64 + 0.5) / res as f64 * 2.0) * tan;
-                    let dir = (forward + right * sx + up * sy).normalize();
-                    rays.push(Ray::new(eye, dir));
-                }
-            }
-        }
-    }
-    rays
+    let dir = camera(res);
+    tile_order(res)
+        .map(|(x, y)| Ray::new(EYE, dir(x as f64, y as f64)))
+        .collect()
 }
 
 fn shuffled(rays: &[Ray]) -> Vec<Ray> {
