@@ -49,6 +49,20 @@ struct InstanceInfo {
     prepared: Arc<Prepared>,
 }
 
+/// What a view's samples read, decided once per view rather than per sample.
+#[derive(Clone, Copy)]
+struct ViewSampling<'a> {
+    camera: &'a crate::camera::Camera,
+    layers: &'a [crate::output::OutputLayer],
+    kinds: &'a [LayerSource],
+    layer_groups: &'a [Option<usize>],
+    /// A layer takes the path tracer's `Ci` or an AOV.
+    traced: bool,
+    /// A layer reads the camera ray's first hit (built-ins, attributes), or nothing is
+    /// shaded (then the first hit is all there is).
+    first_hit: bool,
+}
+
 /// What a frame's views share for shading.
 struct FrameShading<'a> {
     on: bool,
@@ -676,14 +690,10 @@ impl Renderer {
 
     /// Traces the camera ray through `raster` and hands each layer's values to `put`:
     /// built-ins from the first hit, `Ci` and AOVs from the path tracer (when `shading`).
-    #[allow(clippy::too_many_arguments)]
     fn sample(
         &self,
-        camera: &crate::camera::Camera,
+        view: &ViewSampling<'_>,
         raster: glam::DVec2,
-        layers: &[crate::output::OutputLayer],
-        kinds: &[LayerSource],
-        layer_groups: &[Option<usize>],
         shading: Option<(
             &crate::trace::ShadingScene<'_>,
             &mut TraceThread,
@@ -693,14 +703,15 @@ impl Renderer {
         values: &mut Vec<f32>,
         mut put: impl FnMut(usize, &[f32]),
     ) {
+        let ViewSampling {
+            camera,
+            layers,
+            kinds,
+            layer_groups,
+            traced,
+            first_hit,
+        } = *view;
         let cr = camera.generate_ray(raster);
-        let traced = kinds
-            .iter()
-            .any(|k| matches!(k, LayerSource::Ci | LayerSource::Aov(_)));
-        let first_hit = kinds
-            .iter()
-            .any(|k| matches!(k, LayerSource::Builtin(_) | LayerSource::Attribute(_)))
-            || shading.is_none();
         let hit = if first_hit {
             let ray = Ray {
                 origin: cr.origin,
@@ -895,6 +906,16 @@ impl Renderer {
             spaces: &spaces,
             log: frame.log,
         });
+        let sampling = ViewSampling {
+            camera: &camera,
+            layers: &layers,
+            kinds: &kinds,
+            layer_groups: &layer_groups,
+            traced: (kinds.iter()).any(|k| matches!(k, LayerSource::Ci | LayerSource::Aov(_))),
+            first_hit: !frame.on
+                || (kinds.iter())
+                    .any(|k| matches!(k, LayerSource::Builtin(_) | LayerSource::Attribute(_))),
+        };
         let thread = || TraceThread {
             th: crate::trace::ThreadShading::default(),
             bsdf: crate::bsdf::Bsdf::default(),
@@ -976,27 +997,18 @@ impl Renderer {
                             let sh = shading
                                 .as_ref()
                                 .map(|sc| (sc, &mut tt, id, frame.discarded));
-                            self.sample(
-                                &camera,
-                                raster,
-                                &layers,
-                                &kinds,
-                                &layer_groups,
-                                sh,
-                                &mut values,
-                                |li, v| {
-                                    let ch = v.len();
-                                    for y in by.max(rect.y0)..(by + d).min(rect.y1) {
-                                        for x in bx.max(rect.x0)..(bx + d).min(rect.x1) {
-                                            let i = ((y - rect.y0) * rect.width() as i32
-                                                + (x - rect.x0))
-                                                as usize
-                                                * ch;
-                                            img[li][i..i + ch].copy_from_slice(v);
-                                        }
+                            self.sample(&sampling, raster, sh, &mut values, |li, v| {
+                                let ch = v.len();
+                                for y in by.max(rect.y0)..(by + d).min(rect.y1) {
+                                    for x in bx.max(rect.x0)..(bx + d).min(rect.x1) {
+                                        let i = ((y - rect.y0) * rect.width() as i32
+                                            + (x - rect.x0))
+                                            as usize
+                                            * ch;
+                                        img[li][i..i + ch].copy_from_slice(v);
                                     }
-                                },
-                            );
+                                }
+                            });
                             rays.fetch_add(1, Ordering::Relaxed);
                             bx += d;
                         }
@@ -1033,16 +1045,9 @@ impl Renderer {
                             let sh = shading
                                 .as_ref()
                                 .map(|sc| (sc, &mut tt, id, frame.discarded));
-                            self.sample(
-                                &camera,
-                                raster,
-                                &layers,
-                                &kinds,
-                                &layer_groups,
-                                sh,
-                                &mut values,
-                                |li, v| tile.splat(li, raster, v),
-                            );
+                            self.sample(&sampling, raster, sh, &mut values, |li, v| {
+                                tile.splat(li, raster, v)
+                            });
                             n += 1;
                         }
                     }
