@@ -6,6 +6,7 @@
 //! Schlick curves themselves are shadevm's `optics` (testrender's `optics.h`), so that lobe
 //! selection in the flattener and scattering here agree.
 
+use super::frame::Frame;
 use glam::Vec3;
 pub use nodal_shadevm::closure::optics::{
     fresnel_conductor, fresnel_dielectric, fresnel_generalized_schlick,
@@ -124,6 +125,19 @@ impl Interface {
             } => fresnel && t_tint != Vec3::ZERO,
             Interface::Conductor { .. } => false,
             Interface::Schlick { t_tint, .. } => t_tint != Vec3::ZERO,
+        }
+    }
+
+    /// `frame` with `wo` on its +z side and the relative index `eta` seen from there
+    /// (inverted from below). An interface that cannot transmit has nothing to do for
+    /// light arriving from below its normal.
+    pub fn oriented(&self, frame: Frame, eta: f32, wo: Vec3) -> Option<(Frame, f32)> {
+        if frame.n.dot(wo) > 0.0 {
+            Some((frame, eta))
+        } else if self.transmits() {
+            Some((frame.flipped(), 1.0 / eta))
+        } else {
+            None
         }
     }
 

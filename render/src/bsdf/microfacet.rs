@@ -45,14 +45,9 @@ pub struct Microfacet {
 }
 
 impl Microfacet {
+    /// The frame with `wo` on its +z side and the index seen from there.
     fn oriented(&self, wo: Vec3) -> Option<(Frame, f32)> {
-        if self.frame.n.dot(wo) > 0.0 {
-            Some((self.frame, self.eta))
-        } else if self.interface.transmits() {
-            Some((self.frame.flipped(), 1.0 / self.eta))
-        } else {
-            None
-        }
+        self.interface.oriented(self.frame, self.eta, wo)
     }
 
     /// Normal distribution `D(m)` (projected-area normalized), 0 below the horizon.

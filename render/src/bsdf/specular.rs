@@ -22,16 +22,9 @@ pub struct Smooth {
 }
 
 impl Smooth {
-    /// The frame with `wo` on its +z side and the index seen from there. A lobe that cannot
-    /// transmit has nothing to do for light arriving from below its normal.
+    /// The frame with `wo` on its +z side and the index seen from there.
     fn oriented(&self, wo: Vec3) -> Option<(Frame, f32)> {
-        if self.frame.n.dot(wo) > 0.0 {
-            Some((self.frame, self.eta))
-        } else if self.interface.transmits() {
-            Some((self.frame.flipped(), 1.0 / self.eta))
-        } else {
-            None
-        }
+        self.interface.oriented(self.frame, self.eta, wo)
     }
 
     /// `R + T` at the view angle: what the lobe returns in expectation.
