@@ -178,9 +178,10 @@ impl Domain for (Dual2<Vec3>, Dual2<f32>) {
     }
 }
 
-fn perlin_at<D: Domain>(p: D, lattice: Lattice, n: usize) -> [D::Value; 3] {
+#[inline(always)]
+fn perlin_at<D: Domain, const N: usize>(p: D, lattice: Lattice) -> [D::Value; N] {
     let (c, dim) = p.coords();
-    perlin::perlin(&c[..dim], &lattice, n)
+    perlin::perlin(&c[..dim], &lattice)
 }
 
 /// OSL's `0.5 * (r + 1)`.
@@ -195,12 +196,12 @@ fn values<D: Domain>(p: D) -> ([f32; 4], usize) {
 
 /// Signed Perlin noise, about [-1, 1] (OSL `snoise`, `noise("perlin")`).
 pub fn snoise<D: Domain>(p: D) -> D::Value {
-    perlin_at(p, Lattice::UNBOUNDED, 1)[0]
+    perlin_at::<D, 1>(p, Lattice::UNBOUNDED)[0]
 }
 
 /// Vector signed Perlin noise; its x component equals [`snoise`].
 pub fn vsnoise<D: Domain>(p: D) -> Vector<D> {
-    D::Value::vector(perlin_at(p, Lattice::UNBOUNDED, 3))
+    D::Value::vector(perlin_at::<D, 3>(p, Lattice::UNBOUNDED))
 }
 
 /// Unsigned Perlin noise, [0, 1] (OSL `noise`, `noise("uperlin")`).
@@ -210,18 +211,18 @@ pub fn noise<D: Domain>(p: D) -> D::Value {
 
 /// Vector unsigned Perlin noise.
 pub fn vnoise<D: Domain>(p: D) -> Vector<D> {
-    D::Value::vector(perlin_at(p, Lattice::UNBOUNDED, 3).map(unsigned))
+    D::Value::vector(perlin_at::<D, 3>(p, Lattice::UNBOUNDED).map(unsigned))
 }
 
 /// Periodic signed Perlin noise (OSL `psnoise`): periodic with `period` (floored, at least 1)
 /// along each axis.
 pub fn psnoise<D: Domain>(p: D, period: D::Period) -> D::Value {
-    perlin_at(p, Lattice::periodic(D::periods(period)), 1)[0]
+    perlin_at::<D, 1>(p, Lattice::periodic(D::periods(period)))[0]
 }
 
 /// Periodic vector signed Perlin noise.
 pub fn vpsnoise<D: Domain>(p: D, period: D::Period) -> Vector<D> {
-    D::Value::vector(perlin_at(p, Lattice::periodic(D::periods(period)), 3))
+    D::Value::vector(perlin_at::<D, 3>(p, Lattice::periodic(D::periods(period))))
 }
 
 /// Periodic unsigned Perlin noise (OSL `pnoise`).
@@ -231,7 +232,7 @@ pub fn pnoise<D: Domain>(p: D, period: D::Period) -> D::Value {
 
 /// Periodic vector unsigned Perlin noise.
 pub fn vpnoise<D: Domain>(p: D, period: D::Period) -> Vector<D> {
-    let r = perlin_at(p, Lattice::periodic(D::periods(period)), 3);
+    let r = perlin_at::<D, 3>(p, Lattice::periodic(D::periods(period)));
     D::Value::vector(r.map(unsigned))
 }
 

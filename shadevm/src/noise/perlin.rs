@@ -85,44 +85,45 @@ fn split<T: Scalar>(x: T) -> (i32, T) {
     (i, x.with_value(f))
 }
 
-/// Fills the first `n` components.
-#[inline]
-fn components<T: Scalar>(n: usize, mut f: impl FnMut(usize) -> T) -> [T; 3] {
-    let mut r = [T::constant(0.0); 3];
-    for (c, slot) in r.iter_mut().enumerate().take(n) {
+/// The `N` output components (1 for float noise, 3 for vector noise).
+#[inline(always)]
+fn components<T: Scalar, const N: usize>(mut f: impl FnMut(usize) -> T) -> [T; N] {
+    let mut r = [T::constant(0.0); N];
+    for (c, slot) in r.iter_mut().enumerate() {
         *slot = f(c);
     }
     r
 }
 
-/// Signed Perlin noise at `p` (1–4 coordinates), for the first `n` output components.
-pub(crate) fn perlin<T: Scalar>(p: &[T], lattice: &Lattice, n: usize) -> [T; 3] {
+/// Signed Perlin noise at `p` (1–4 coordinates), its first `N` output components (1 or 3).
+/// Inlined, so a domain's dimension picks its kernel at compile time; each kernel is
+/// compiled for its component count.
+#[inline(always)]
+pub(crate) fn perlin<T: Scalar, const N: usize>(p: &[T], lattice: &Lattice) -> [T; N] {
     match *p {
-        [x] => perlin1(x, lattice, n),
-        [x, y] => perlin2(x, y, lattice, n),
-        [x, y, z] => perlin3(x, y, z, lattice, n),
-        [x, y, z, w] => perlin4([x, y, z, w], lattice, n),
+        [x] => perlin1(x, lattice),
+        [x, y] => perlin2(x, y, lattice),
+        [x, y, z] => perlin3(x, y, z, lattice),
+        [x, y, z, w] => perlin4([x, y, z, w], lattice),
         _ => unreachable!("noise domains have 1 to 4 dimensions"),
     }
 }
 
-fn perlin1<T: Scalar>(x: T, lat: &Lattice, n: usize) -> [T; 3] {
+fn perlin1<T: Scalar, const N: usize>(x: T, lat: &Lattice) -> [T; N] {
     let (xi, fx) = split(x);
     let u = fade(fx);
     let [h0, h1] = lat.corner_hashes([xi]);
     let fx1 = fx - 1.0;
-    components(n, |c| {
-        lerp(grad1(byte(h0, c), fx), grad1(byte(h1, c), fx1), u) * SCALE1
-    })
+    components(|c| lerp(grad1(byte(h0, c), fx), grad1(byte(h1, c), fx1), u) * SCALE1)
 }
 
-fn perlin2<T: Scalar>(x: T, y: T, lat: &Lattice, n: usize) -> [T; 3] {
+fn perlin2<T: Scalar, const N: usize>(x: T, y: T, lat: &Lattice) -> [T; N] {
     let (xi, fx) = split(x);
     let (yi, fy) = split(y);
     let (u, v) = (fade(fx), fade(fy));
     let [h00, h10, h01, h11] = lat.corner_hashes([xi, yi]);
     let (fx1, fy1) = (fx - 1.0, fy - 1.0);
-    components(n, |c| {
+    components(|c| {
         let g00 = grad2(byte(h00, c), fx, fy);
         let g10 = grad2(byte(h10, c), fx1, fy);
         let g01 = grad2(byte(h01, c), fx, fy1);
@@ -131,35 +132,36 @@ fn perlin2<T: Scalar>(x: T, y: T, lat: &Lattice, n: usize) -> [T; 3] {
     })
 }
 
-fn perlin3<T: Scalar>(x: T, y: T, z: T, lat: &Lattice, n: usize) -> [T; 3] {
+fn perlin3<T: Scalar, const N: usize>(x: T, y: T, z: T, lat: &Lattice) -> [T; N] {
     let (xi, fx) = split(x);
     let (yi, fy) = split(y);
     let (zi, fz) = split(z);
     let (u, v, w) = (fade(fx), fade(fy), fade(fz));
-    let frac = [fx, fy, fz];
+    // The offsets from the far corners (what `offsets` gives on the axes a corner steps).
+    let (gx, gy, gz) = (fx - 1.0, fy - 1.0, fz - 1.0);
     // hash[k] for corner k = x + 2y + 4z.
     let hash: [u32; 8] = lat.corner_hashes([xi, yi, zi]);
-    components(n, |c| {
-        let g: [T; 8] = std::array::from_fn(|k| {
-            let [rx, ry, rz] = offsets(frac, k);
-            grad3(byte(hash[k], c), rx, ry, rz)
-        });
+    components(|c| {
+        let g = |k: usize, rx, ry, rz| grad3(byte(hash[k], c), rx, ry, rz);
         // Along z, then x, then y.
-        let xy: [T; 4] = std::array::from_fn(|k| lerp(g[k], g[k + 4], w));
-        let xx0 = lerp(xy[0], xy[1], u);
-        let xx1 = lerp(xy[2], xy[3], u);
+        let xy0 = lerp(g(0, fx, fy, fz), g(4, fx, fy, gz), w);
+        let xy1 = lerp(g(1, gx, fy, fz), g(5, gx, fy, gz), w);
+        let xy2 = lerp(g(2, fx, gy, fz), g(6, fx, gy, gz), w);
+        let xy3 = lerp(g(3, gx, gy, fz), g(7, gx, gy, gz), w);
+        let xx0 = lerp(xy0, xy1, u);
+        let xx1 = lerp(xy2, xy3, u);
         lerp(xx0, xx1, v) * SCALE3
     })
 }
 
-fn perlin4<T: Scalar>(p: [T; 4], lat: &Lattice, n: usize) -> [T; 3] {
+fn perlin4<T: Scalar, const N: usize>(p: [T; 4], lat: &Lattice) -> [T; N] {
     let split4 = p.map(split);
     let cell = split4.map(|(i, _)| i);
     let frac = split4.map(|(_, f)| f);
     let [u, v, t, s] = frac.map(fade);
     // hash[k] for corner k = x + 2y + 4z + 8w.
     let hash: [u32; 16] = lat.corner_hashes(cell);
-    components(n, |c| {
+    components(|c| {
         let g: [T; 16] = std::array::from_fn(|k| {
             let [rx, ry, rz, rw] = offsets(frac, k);
             grad4(byte(hash[k], c), rx, ry, rz, rw)
