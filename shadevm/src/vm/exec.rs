@@ -107,15 +107,19 @@ impl ShadingContext {
         }
         self.ran[layer] = true;
         let range = g.layers[layer].code.clone();
-        let mut pc = range.start;
-        while pc < range.end {
-            let inst = &g.code[pc as usize];
+        // The layer's instructions; `pc` counts from its start (jump targets from the
+        // group's), so one bounds check ends the layer and guards the fetch.
+        let code = &g.code[range.start as usize..range.end as usize];
+        let mut pc = 0usize;
+        while let Some(inst) = code.get(pc) {
             pc += 1;
-            match inst {
-                Inst::Jump(t) => pc = *t,
+            // One match for every instruction: the pure ones inline, then control flow, then
+            // the handlers of the others.
+            super::exec_pure::pure_match!(&mut self.regs, inst, other => match other {
+                Inst::Jump(t) => pc = (*t - range.start) as usize,
                 Inst::JumpIfZero { cond, target } => {
                     if self.regs.i[*cond as usize] == 0 {
-                        pc = *target;
+                        pc = (*target - range.start) as usize;
                     }
                 }
                 Inst::Exit => return,
@@ -124,8 +128,8 @@ impl ShadingContext {
                     self.run_layer(g, c.src_layer as usize, sg, svc);
                     self.step(g, &c.copy, sg, svc);
                 }
-                other => self.step(g, other, sg, svc),
-            }
+                other => self.impure(g, other, sg, svc),
+            })
         }
     }
 
@@ -133,9 +137,14 @@ impl ShadingContext {
     /// here in the loop; the others go straight to their handler.
     #[inline(always)]
     fn step(&mut self, g: &ShaderGroup, inst: &Inst, sg: &ShaderGlobals, svc: &ServicesShim<'_>) {
-        if super::exec_pure::pure(&mut self.regs, inst) {
-            return;
+        if !super::exec_pure::pure(&mut self.regs, inst) {
+            self.impure(g, inst, sg, svc);
         }
+    }
+
+    /// The instructions that are neither pure nor control flow, each to its handler.
+    #[inline(always)]
+    fn impure(&mut self, g: &ShaderGroup, inst: &Inst, sg: &ShaderGlobals, svc: &ServicesShim<'_>) {
         match inst {
             Inst::CmpS { .. }
             | Inst::CopyC { .. }

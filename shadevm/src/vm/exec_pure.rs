@@ -2,9 +2,7 @@
 //! copying ids, no closures. The interpreter runs them first, and the group builder runs
 //! them at build time to fold ops whose inputs are all known (see `fold`).
 
-use super::access::{D, get, getd, putd};
-use super::exec::{cmp, copy_f};
-use super::inst::{Bin, Cmp, FTest, IOp, IUn, Inst};
+use super::inst::{Bin, IOp, Inst};
 use super::layout::Regs;
 
 /// Whether [`pure`] runs `inst`.
@@ -38,163 +36,191 @@ pub(crate) fn is_pure(inst: &Inst) -> bool {
     )
 }
 
-/// Runs `inst` if it is pure; `false` (and nothing done) otherwise. Inlined into the
-/// interpreter's loop: a call per instruction costs as much as most of them do.
+/// The match that runs the pure instructions on registers `$regs`, with `$other => $fallback`
+/// the arm of every other instruction. The interpreter's loop puts its own dispatch in that
+/// arm, so the compiler makes one jump table of both (a second match after this one cost a
+/// second dispatch per instruction); [`pure`] puts `return false` there.
+macro_rules! pure_match {
+    ($regs:expr, $inst:expr, $other:ident => $fallback:expr) => {{
+        #[allow(unused_imports)]
+        use $crate::vm::access::{D, get, getd, putd};
+        #[allow(unused_imports)]
+        use $crate::vm::exec::{cmp, copy_f};
+        #[allow(unused_imports)]
+        use $crate::vm::exec_pure::{binary_s, int_op};
+        #[allow(unused_imports)]
+        use $crate::vm::inst::{Bin, Cmp, FTest, IUn, Inst};
+        let r: &mut $crate::vm::layout::Regs = $regs;
+        match $inst {
+            Inst::Unary { f, dst, a } => {
+                let ff = &mut r.f;
+                if dst.dstride == 0 {
+                    for k in 0..dst.n {
+                        let v = $crate::vm::math::unary(*f, get(ff, *a, k));
+                        ff[(dst.off + k) as usize] = v;
+                    }
+                } else {
+                    for k in 0..dst.n {
+                        let v = $crate::vm::math::unary_d(*f, getd(ff, *a, k));
+                        putd(ff, *dst, k, v);
+                    }
+                }
+            }
+            Inst::UnaryS { f, dst, a } => {
+                r.f[*dst as usize] = $crate::vm::math::unary(*f, r.f[*a as usize]);
+            }
+            Inst::BinaryS { f, dst, a, b } => binary_s(r, *f, *dst, *a, *b),
+            Inst::AddS { dst, a, b } => binary_s(r, Bin::Add, *dst, *a, *b),
+            Inst::SubS { dst, a, b } => binary_s(r, Bin::Sub, *dst, *a, *b),
+            Inst::MulS { dst, a, b } => binary_s(r, Bin::Mul, *dst, *a, *b),
+            Inst::DivS { dst, a, b } => binary_s(r, Bin::Div, *dst, *a, *b),
+            Inst::CopyF1 { dst, src } => r.f[*dst as usize] = r.f[*src as usize],
+            // Value by value in order, as the general forms go, so a destination overlapping
+            // an operand reads what they would.
+            Inst::Unary3 { f, dst, a } => {
+                for k in 0..3 {
+                    r.f[(*dst + k) as usize] = $crate::vm::math::unary(*f, r.f[a.at(k)]);
+                }
+            }
+            Inst::Binary3 { f, dst, a, b } => {
+                for k in 0..3 {
+                    let v = $crate::vm::math::binary(*f, r.f[a.at(k)], r.f[b.at(k)]);
+                    r.f[(*dst + k) as usize] = v;
+                }
+            }
+            Inst::CopyF3 { dst, src } => {
+                for k in 0..3 {
+                    r.f[(*dst + k) as usize] = r.f[src.at(k)];
+                }
+            }
+            Inst::Binary { f, dst, a, b } => {
+                let ff = &mut r.f;
+                if dst.dstride == 0 {
+                    for k in 0..dst.n {
+                        let v = $crate::vm::math::binary(*f, get(ff, *a, k), get(ff, *b, k));
+                        ff[(dst.off + k) as usize] = v;
+                    }
+                } else {
+                    for k in 0..dst.n {
+                        let v = $crate::vm::math::binary_d(*f, getd(ff, *a, k), getd(ff, *b, k));
+                        putd(ff, *dst, k, v);
+                    }
+                }
+            }
+            Inst::Ternary { f, dst, a, b, c } => {
+                let ff = &mut r.f;
+                if dst.dstride == 0 {
+                    for k in 0..dst.n {
+                        let v = $crate::vm::math::ternary(
+                            *f,
+                            get(ff, *a, k),
+                            get(ff, *b, k),
+                            get(ff, *c, k),
+                        );
+                        ff[(dst.off + k) as usize] = v;
+                    }
+                } else {
+                    for k in 0..dst.n {
+                        let v = $crate::vm::math::ternary_d(
+                            *f,
+                            getd(ff, *a, k),
+                            getd(ff, *b, k),
+                            getd(ff, *c, k),
+                        );
+                        putd(ff, *dst, k, v);
+                    }
+                }
+            }
+            Inst::FTest { f, dst, a } => {
+                let any = (0..a.n).any(|k| {
+                    let x = get(&r.f, *a, k);
+                    match f {
+                        FTest::Nan => x.is_nan(),
+                        FTest::Inf => x.is_infinite(),
+                        FTest::Finite => !x.is_finite(),
+                    }
+                });
+                let v = if *f == FTest::Finite { !any } else { any };
+                r.i[*dst as usize] = v as i32;
+            }
+            Inst::IUnary { f, dst, a } => {
+                let x = r.i[*a as usize];
+                r.i[*dst as usize] = match f {
+                    IUn::Neg => x.wrapping_neg(),
+                    IUn::Abs => x.wrapping_abs(),
+                    IUn::Compl => !x,
+                    IUn::Sign => x.signum(),
+                };
+            }
+            Inst::IBinary { f, dst, a, b } => {
+                let (x, y) = (r.i[*a as usize], r.i[*b as usize]);
+                r.i[*dst as usize] = int_op(*f, x, y);
+            }
+            Inst::IntToFloat { dst, src } => {
+                for k in 0..dst.n {
+                    let v = r.i[(*src + k) as usize] as f32;
+                    putd(&mut r.f, *dst, k, D::constant(v));
+                }
+            }
+            Inst::FloatToInt { dst, src, n } => {
+                for k in 0..*n {
+                    r.i[(*dst + k) as usize] = get(&r.f, *src, k) as i32;
+                }
+            }
+            Inst::CmpF { op, dst, a, b } => {
+                let n = a.n.max(b.n);
+                let f = &r.f;
+                let v = match op {
+                    Cmp::Eq => (0..n).all(|k| get(f, *a, k) == get(f, *b, k)),
+                    Cmp::Neq => (0..n).any(|k| get(f, *a, k) != get(f, *b, k)),
+                    _ => (0..n).all(|k| cmp(*op, get(f, *a, k), get(f, *b, k))),
+                };
+                r.i[*dst as usize] = v as i32;
+            }
+            Inst::CmpI { op, dst, a, b } => {
+                let v = cmp(*op, r.i[*a as usize], r.i[*b as usize]);
+                r.i[*dst as usize] = v as i32;
+            }
+            Inst::CopyF { dst, src } => copy_f(&mut r.f, *dst, *src),
+            Inst::Diag { dst, src } => {
+                let d = get(&r.f, *src, 0);
+                for k in 0..16 {
+                    $crate::vm::access::put_plain(
+                        &mut r.f,
+                        *dst,
+                        k,
+                        if k % 5 == 0 { d } else { 0.0 },
+                    );
+                }
+            }
+            Inst::CopyI { dst, src, n } => {
+                let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
+                r.i.copy_within(s..s + n, d);
+            }
+            Inst::CopyS { dst, src, n } => {
+                let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
+                r.s.copy_within(s..s + n, d);
+            }
+            $other => $fallback,
+        }
+    }};
+}
+pub(crate) use pure_match;
+
+/// Runs `inst` if it is pure; `false` (and nothing done) otherwise.
 #[inline(always)]
 pub(crate) fn pure(r: &mut Regs, inst: &Inst) -> bool {
-    match inst {
-        Inst::Unary { f, dst, a } => {
-            let ff = &mut r.f;
-            if dst.dstride == 0 {
-                for k in 0..dst.n {
-                    let v = super::math::unary(*f, get(ff, *a, k));
-                    ff[(dst.off + k) as usize] = v;
-                }
-            } else {
-                for k in 0..dst.n {
-                    let v = super::math::unary_d(*f, getd(ff, *a, k));
-                    putd(ff, *dst, k, v);
-                }
-            }
-        }
-        Inst::UnaryS { f, dst, a } => {
-            r.f[*dst as usize] = super::math::unary(*f, r.f[*a as usize]);
-        }
-        Inst::BinaryS { f, dst, a, b } => binary_s(r, *f, *dst, *a, *b),
-        Inst::AddS { dst, a, b } => binary_s(r, Bin::Add, *dst, *a, *b),
-        Inst::SubS { dst, a, b } => binary_s(r, Bin::Sub, *dst, *a, *b),
-        Inst::MulS { dst, a, b } => binary_s(r, Bin::Mul, *dst, *a, *b),
-        Inst::DivS { dst, a, b } => binary_s(r, Bin::Div, *dst, *a, *b),
-        Inst::CopyF1 { dst, src } => r.f[*dst as usize] = r.f[*src as usize],
-        // Value by value in order, as the general forms go, so a destination overlapping
-        // an operand reads what they would.
-        Inst::Unary3 { f, dst, a } => {
-            for k in 0..3 {
-                r.f[(*dst + k) as usize] = super::math::unary(*f, r.f[a.at(k)]);
-            }
-        }
-        Inst::Binary3 { f, dst, a, b } => {
-            for k in 0..3 {
-                let v = super::math::binary(*f, r.f[a.at(k)], r.f[b.at(k)]);
-                r.f[(*dst + k) as usize] = v;
-            }
-        }
-        Inst::CopyF3 { dst, src } => {
-            for k in 0..3 {
-                r.f[(*dst + k) as usize] = r.f[src.at(k)];
-            }
-        }
-        Inst::Binary { f, dst, a, b } => {
-            let ff = &mut r.f;
-            if dst.dstride == 0 {
-                for k in 0..dst.n {
-                    let v = super::math::binary(*f, get(ff, *a, k), get(ff, *b, k));
-                    ff[(dst.off + k) as usize] = v;
-                }
-            } else {
-                for k in 0..dst.n {
-                    let v = super::math::binary_d(*f, getd(ff, *a, k), getd(ff, *b, k));
-                    putd(ff, *dst, k, v);
-                }
-            }
-        }
-        Inst::Ternary { f, dst, a, b, c } => {
-            let ff = &mut r.f;
-            if dst.dstride == 0 {
-                for k in 0..dst.n {
-                    let v =
-                        super::math::ternary(*f, get(ff, *a, k), get(ff, *b, k), get(ff, *c, k));
-                    ff[(dst.off + k) as usize] = v;
-                }
-            } else {
-                for k in 0..dst.n {
-                    let v = super::math::ternary_d(
-                        *f,
-                        getd(ff, *a, k),
-                        getd(ff, *b, k),
-                        getd(ff, *c, k),
-                    );
-                    putd(ff, *dst, k, v);
-                }
-            }
-        }
-        Inst::FTest { f, dst, a } => {
-            let any = (0..a.n).any(|k| {
-                let x = get(&r.f, *a, k);
-                match f {
-                    FTest::Nan => x.is_nan(),
-                    FTest::Inf => x.is_infinite(),
-                    FTest::Finite => !x.is_finite(),
-                }
-            });
-            let v = if *f == FTest::Finite { !any } else { any };
-            r.i[*dst as usize] = v as i32;
-        }
-        Inst::IUnary { f, dst, a } => {
-            let x = r.i[*a as usize];
-            r.i[*dst as usize] = match f {
-                IUn::Neg => x.wrapping_neg(),
-                IUn::Abs => x.wrapping_abs(),
-                IUn::Compl => !x,
-                IUn::Sign => x.signum(),
-            };
-        }
-        Inst::IBinary { f, dst, a, b } => {
-            let (x, y) = (r.i[*a as usize], r.i[*b as usize]);
-            r.i[*dst as usize] = int_op(*f, x, y);
-        }
-        Inst::IntToFloat { dst, src } => {
-            for k in 0..dst.n {
-                let v = r.i[(*src + k) as usize] as f32;
-                putd(&mut r.f, *dst, k, D::constant(v));
-            }
-        }
-        Inst::FloatToInt { dst, src, n } => {
-            for k in 0..*n {
-                r.i[(*dst + k) as usize] = get(&r.f, *src, k) as i32;
-            }
-        }
-        Inst::CmpF { op, dst, a, b } => {
-            let n = a.n.max(b.n);
-            let f = &r.f;
-            let v = match op {
-                Cmp::Eq => (0..n).all(|k| get(f, *a, k) == get(f, *b, k)),
-                Cmp::Neq => (0..n).any(|k| get(f, *a, k) != get(f, *b, k)),
-                _ => (0..n).all(|k| cmp(*op, get(f, *a, k), get(f, *b, k))),
-            };
-            r.i[*dst as usize] = v as i32;
-        }
-        Inst::CmpI { op, dst, a, b } => {
-            let v = cmp(*op, r.i[*a as usize], r.i[*b as usize]);
-            r.i[*dst as usize] = v as i32;
-        }
-        Inst::CopyF { dst, src } => copy_f(&mut r.f, *dst, *src),
-        Inst::Diag { dst, src } => {
-            let d = get(&r.f, *src, 0);
-            for k in 0..16 {
-                super::access::put_plain(&mut r.f, *dst, k, if k % 5 == 0 { d } else { 0.0 });
-            }
-        }
-        Inst::CopyI { dst, src, n } => {
-            let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
-            r.i.copy_within(s..s + n, d);
-        }
-        Inst::CopyS { dst, src, n } => {
-            let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
-            r.s.copy_within(s..s + n, d);
-        }
-        _ => return false,
-    }
+    pure_match!(r, inst, _other => return false);
     true
 }
 
 /// One-value `f`; inlined, so a constant `f` leaves just its operation.
 #[inline(always)]
-fn binary_s(r: &mut Regs, f: Bin, dst: u32, a: u32, b: u32) {
+pub(crate) fn binary_s(r: &mut Regs, f: Bin, dst: u32, a: u32, b: u32) {
     r.f[dst as usize] = super::math::binary(f, r.f[a as usize], r.f[b as usize]);
 }
 
-fn int_op(f: IOp, x: i32, y: i32) -> i32 {
+pub(crate) fn int_op(f: IOp, x: i32, y: i32) -> i32 {
     match f {
         IOp::Add => x.wrapping_add(y),
         IOp::Sub => x.wrapping_sub(y),

@@ -1,0 +1,167 @@
+//! The shade bench's network (fbm → standardsurface.specular_roughness, checker →
+//! base_color, `build_pruned` from the library masters) shaded on a synthetic grid of
+//! points, single thread, for instruction counts without the bench's scene build:
+//!
+//!     cargo build --release -p nodal-shadevm --example shade_profile
+//!     valgrind --tool=callgrind target/release/examples/shade_profile 2000
+//!
+//! Prints the instruction count, the time per point and a checksum of the flattened lobes.
+//! The argument is the number of points (default 40000).
+
+use glam::Vec3;
+use nodal_shadevm::closure::{ClosureRegistry, Flattened};
+use nodal_shadevm::noise::Dual2;
+use nodal_shadevm::vm::{
+    AttrDest, ConnectionSpec, LayerSpec, ParamValue, ShaderGlobals, ShaderGroup, ShadingContext,
+    ray,
+};
+use std::time::Instant;
+
+/// Answers `st` (float[2], with partials) from the point's (u, v).
+struct StServices;
+
+impl nodal_shadevm::vm::Services for StServices {
+    fn get_attribute(
+        &self,
+        sg: &ShaderGlobals,
+        _object: Option<&str>,
+        name: &str,
+        _index: Option<usize>,
+        dest: AttrDest<'_>,
+    ) -> bool {
+        if name != "st" {
+            return false;
+        }
+        let AttrDest::Float { value, dx, dy, .. } = dest else {
+            return false;
+        };
+        if value.len() != 2 {
+            return false;
+        }
+        value[0] = sg.u.val;
+        value[1] = sg.v.val;
+        if let Some(dx) = dx {
+            dx[0] = sg.u.dx;
+            dx[1] = sg.v.dx;
+        }
+        if let Some(dy) = dy {
+            dy[0] = sg.u.dy;
+            dy[1] = sg.v.dy;
+        }
+        true
+    }
+}
+
+fn network() -> ShaderGroup {
+    let lib = |n: &str| nodal_shadevm::library::get(n).expect("a library shader");
+    let layers = [
+        LayerSpec {
+            name: "noise".into(),
+            shader: lib("fbm"),
+            values: vec![
+                ("scale".into(), ParamValue::Float(vec![6.0])),
+                ("octaves".into(), ParamValue::Int(vec![4])),
+            ],
+        },
+        LayerSpec {
+            name: "check".into(),
+            shader: lib("checker"),
+            values: vec![
+                ("scale".into(), ParamValue::Float(vec![16.0])),
+                ("color1".into(), ParamValue::Float(vec![0.8, 0.2, 0.1])),
+                ("color2".into(), ParamValue::Float(vec![0.9, 0.9, 0.85])),
+            ],
+        },
+        LayerSpec {
+            name: "material".into(),
+            shader: lib("standardsurface"),
+            values: vec![("coat".into(), ParamValue::Float(vec![0.0]))],
+        },
+    ];
+    let conn = |sl: &str, sp: &str, dl: &str, dp: &str| ConnectionSpec {
+        src_layer: sl.into(),
+        src_param: sp.into(),
+        dst_layer: dl.into(),
+        dst_param: dp.into(),
+    };
+    ShaderGroup::build_pruned(
+        &layers,
+        &[
+            conn("noise", "Fout", "material", "specular_roughness"),
+            conn("check", "Cout", "material", "base_color"),
+        ],
+        ClosureRegistry::standard(),
+    )
+    .expect("the network builds")
+}
+
+/// A wavy surface over [-1, 1]² seen from above, `n`×`n` points.
+fn points(n: usize) -> Vec<ShaderGlobals> {
+    let h = 2.0 / n as f32;
+    let mut out = Vec::with_capacity(n * n);
+    for y in 0..n {
+        for x in 0..n {
+            let (u, v) = ((x as f32 + 0.5) / n as f32, (y as f32 + 0.5) / n as f32);
+            let (px, py) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+            let z = 0.1 * (3.0 * px).sin() * (2.0 * py).cos();
+            let p = Vec3::new(px, py, z);
+            let eye = Vec3::new(0.3, -0.2, 3.0);
+            let dir = (p - eye).normalize();
+            let ng = Vec3::new(
+                -0.3 * (3.0 * px).cos() * (2.0 * py).cos(),
+                0.2 * (3.0 * px).sin() * (2.0 * py).sin(),
+                1.0,
+            )
+            .normalize();
+            let (dpdx, dpdy) = (Vec3::new(h, 0.0, 0.0), Vec3::new(0.0, h, 0.0));
+            out.push(ShaderGlobals {
+                p: Dual2::new(p, dpdx, dpdy),
+                i: Dual2::<Vec3>::constant(dir),
+                n: ng,
+                ng,
+                u: Dual2::new(u, 0.5 * h, 0.0),
+                v: Dual2::new(v, 0.0, 0.5 * h),
+                dpdu: Vec3::new(2.0, 0.0, 0.0),
+                dpdv: Vec3::new(0.0, 2.0, 0.0),
+                ps: Dual2::new(p, dpdx, dpdy),
+                surfacearea: 4.0,
+                raytype: ray::CAMERA,
+                ..ShaderGlobals::default()
+            });
+        }
+    }
+    out
+}
+
+fn main() {
+    let count: usize = std::env::args()
+        .nth(1)
+        .map(|a| a.parse().expect("a number of points"))
+        .unwrap_or(40000);
+    let side = (count as f64).sqrt().ceil() as usize;
+    let pts = points(side);
+    let group = network();
+    let mut ctx = ShadingContext::new();
+    let mut flat = Flattened::new();
+    let t = Instant::now();
+    let mut sum = 0.0f64;
+    for sg in &pts {
+        ctx.execute(&group, sg, &StServices);
+        let root = ctx.result_closure(&group);
+        ctx.arena().flatten_into(root, group.registry(), &mut flat);
+        sum += flat.lobes.len() as f64
+            + flat
+                .lobes
+                .iter()
+                .map(|l| l.weight.element_sum() as f64)
+                .sum::<f64>();
+    }
+    let el = t.elapsed();
+    println!(
+        "{} instructions, {} points, {:.3} µs/point, mean lobe checksum {:.6}",
+        group.instruction_count(),
+        pts.len(),
+        el.as_secs_f64() * 1e6 / pts.len() as f64,
+        sum / pts.len() as f64
+    );
+}
