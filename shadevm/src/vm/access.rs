@@ -48,11 +48,16 @@ pub fn put_plain(f: &mut [f32], o: F, k: u32, v: f32) {
     putd(f, o, k, D::constant(v));
 }
 
+#[inline]
 pub fn get3(f: &[f32], o: F) -> Vec3 {
     Vec3::new(get(f, o, 0), get(f, o, 1), get(f, o, 2))
 }
 
+#[inline]
 pub fn get3d(f: &[f32], o: F) -> Dual2<Vec3> {
+    if o.dstride == 0 {
+        return Dual2::<Vec3>::constant(get3(f, o));
+    }
     Dual2::<Vec3>::from_components([getd(f, o, 0), getd(f, o, 1), getd(f, o, 2)])
 }
 

@@ -119,6 +119,8 @@ pub struct ShaderGroup {
     /// Layers run before the entry layer whatever is read: those nothing is connected from.
     pub(crate) eager: Vec<u32>,
     pub(crate) registry: Arc<ClosureRegistry>,
+    /// The ids of the built-in space names among `strings`.
+    pub(crate) spaces: super::exec_geom::SpaceIds,
     warnings: Vec<String>,
 }
 
@@ -541,6 +543,7 @@ impl<'a> Builder<'a> {
             conns,
             code,
             init: regs,
+            spaces: super::exec_geom::SpaceIds::find(&strings),
             strings,
             globals,
             origins,

@@ -22,6 +22,7 @@ pub struct ShadingContext {
     /// Ops that already reported a run-time problem in this context (reported once each).
     pub(crate) reported: HashSet<u32>,
     pub(crate) scratch: Scratch,
+    pub(crate) space_memo: super::exec_geom::SpaceMemo,
     group_id: usize,
 }
 
@@ -48,6 +49,7 @@ impl ShadingContext {
             ran: Vec::new(),
             reported: HashSet::new(),
             scratch: Scratch::default(),
+            space_memo: Default::default(),
             group_id: 0,
         }
     }

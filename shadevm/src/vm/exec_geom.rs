@@ -2,7 +2,7 @@
 
 use glam::{Mat4, Vec3};
 
-use super::access::{D, get, get_m, get3, get3d, getd, put_m, put_plain, put3d, putd};
+use super::access::{D, get, get_m, get3, get3d, getd, put_m, put_plain, put3, put3d, putd};
 use super::build::ShaderGroup;
 use super::exec::ShadingContext;
 use super::globals::{MessageKind, ServicesShim, ShaderGlobals};
@@ -77,6 +77,11 @@ impl ShadingContext {
     ) {
         let f = &mut self.regs.f;
         match inst {
+            // Without partials in the result, the operands' are not read (the value is the
+            // same either way).
+            Inst::Dot { dst, a, b } if !dst.has_derivs() => {
+                f[dst.off as usize] = get3(f, *a).dot(get3(f, *b));
+            }
             Inst::Dot { dst, a, b } => {
                 let v = dot_d(get3d(f, *a), get3d(f, *b));
                 putd(f, *dst, 0, v);
@@ -90,6 +95,9 @@ impl ShadingContext {
                 );
                 put3d(f, *dst, v);
             }
+            Inst::Length { dst, a } if !dst.has_derivs() => {
+                f[dst.off as usize] = length_d(V::constant(get3(f, *a))).val;
+            }
             Inst::Length { dst, a } => {
                 let v = length_d(get3d(f, *a));
                 putd(f, *dst, 0, v);
@@ -98,6 +106,10 @@ impl ShadingContext {
                 let (x, y) = (get3d(f, *a), get3d(f, *b));
                 let v = length_d(V::new(x.val - y.val, x.dx - y.dx, x.dy - y.dy));
                 putd(f, *dst, 0, v);
+            }
+            Inst::Normalize { dst, a } if !dst.has_derivs() => {
+                let v = normalize_d(V::constant(get3(f, *a))).val;
+                put3(f, *dst, v);
             }
             Inst::Normalize { dst, a } => {
                 let v = normalize_d(get3d(f, *a));
@@ -182,6 +194,16 @@ impl ShadingContext {
                     }
                 };
                 let f = &mut self.regs.f;
+                if !dst.has_derivs() {
+                    let p = get3(f, *src);
+                    let v = match kind {
+                        TripleKind::Point => xform_point(m, p),
+                        TripleKind::Vector => m.transform_vector3(p),
+                        TripleKind::Normal => inverse(m).transpose().transform_vector3(p),
+                    };
+                    put3(f, *dst, v);
+                    return;
+                }
                 let p = get3d(f, *src);
                 let v = match kind {
                     TripleKind::Point => V::new(
@@ -293,22 +315,89 @@ impl ShadingContext {
     }
 
     fn space_matrix_quiet(
-        &self,
+        &mut self,
         g: &ShaderGroup,
         sg: &ShaderGlobals,
         svc: &ServicesShim<'_>,
         from: super::strings::StrId,
         to: Option<super::strings::StrId>,
     ) -> Option<Mat4> {
-        let f = space_to_common(self.string(g, from), sg, svc)?;
+        let f = self.space_to_common(g, from, sg, svc)?;
         match to {
             None => Some(f),
             Some(t) => {
-                let t = space_to_common(self.string(g, t), sg, svc)?;
+                let t = self.space_to_common(g, t, sg, svc)?;
                 // from → common → to: OSL's F·inverse(T), glam's inverse(T)·F.
-                Some(inverse(t) * f)
+                Some(self.space_memo.between(f, t))
             }
         }
+    }
+
+    /// [`space_to_common`] of a string register's value; the built-in names by their ids
+    /// in the group's table, without comparing text.
+    fn space_to_common(
+        &self,
+        g: &ShaderGroup,
+        name: super::strings::StrId,
+        sg: &ShaderGlobals,
+        svc: &ServicesShim<'_>,
+    ) -> Option<Mat4> {
+        let s = &g.spaces;
+        let is = |id: Option<super::strings::StrId>| id == Some(name);
+        if is(s.common) || is(s.world) {
+            Some(Mat4::IDENTITY)
+        } else if is(s.object) {
+            Some(sg.object2common)
+        } else if is(s.shader) {
+            Some(sg.shader2common)
+        } else {
+            space_to_common(self.string(g, name), sg, svc)
+        }
+    }
+}
+
+/// The ids of the built-in space names in a group's string table, `None` for those not in
+/// it (a string made while shading gets an id of its own only when its text is not in the
+/// table, so such a name is compared as text).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct SpaceIds {
+    common: Option<super::strings::StrId>,
+    world: Option<super::strings::StrId>,
+    object: Option<super::strings::StrId>,
+    shader: Option<super::strings::StrId>,
+}
+
+impl SpaceIds {
+    pub(crate) fn find(t: &super::strings::StringTable) -> SpaceIds {
+        SpaceIds {
+            common: t.find("common"),
+            world: t.find("world"),
+            object: t.find("object"),
+            shader: t.find("shader"),
+        }
+    }
+}
+
+/// The last `from → to` matrix of a context and the two space matrices it came from (by
+/// their bits): consecutive shades of one object ask the same transform, and the inverse
+/// is most of its cost.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct SpaceMemo {
+    last: Option<([[u32; 16]; 2], Mat4)>,
+}
+
+impl SpaceMemo {
+    /// `inverse(to) · from`, as computed before for the same bits.
+    pub(crate) fn between(&mut self, from: Mat4, to: Mat4) -> Mat4 {
+        let key = [from, to].map(|m| m.to_cols_array().map(f32::to_bits));
+        if let Some((k, m)) = &self.last
+            && *k == key
+        {
+            return *m;
+        }
+        let m = inverse(to) * from;
+        self.last = Some((key, m));
+        m
     }
 }
 
@@ -331,5 +420,125 @@ pub(crate) fn space_to_common(
         "object" => Some(sg.object2common),
         "shader" => Some(sg.shader2common),
         other => svc.0.get_matrix(sg, other),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closure::ClosureRegistry;
+    use crate::vm::NoServices;
+
+    fn f(off: u32, n: u32, dstride: u32) -> F {
+        F { off, n, dstride }
+    }
+
+    /// An instruction whose result carries no partials skips its operands' partials: its
+    /// value is the one the derivative-carrying form computes, bit for bit.
+    #[test]
+    fn results_without_partials_equal_the_values_of_those_with() {
+        let g = ShaderGroup::single(
+            crate::library::get("defaultsurface").expect("a library shader"),
+            vec![],
+            ClosureRegistry::standard(),
+        )
+        .expect("the shader builds");
+        let sg = ShaderGlobals::default();
+        let shim = ServicesShim(&NoServices);
+        let mut image: Vec<f32> = (0..96).map(|k| (k as f32 * 0.37).sin() * 3.0).collect();
+        // A zero vector with partials at 40 (normalize and length of zero).
+        image[40..49].fill(0.0);
+        image[42 + 3] = 1.0;
+        let srcs = [f(20, 3, 3), f(40, 3, 3), f(29, 1, 1), f(60, 3, 0)];
+        let with = |i: &Inst| -> (Inst, u32) {
+            let d = |n: u32, s: u32| f(80, n, s);
+            match i.clone() {
+                Inst::Dot { a, b, .. } => (Inst::Dot { dst: d(1, 1), a, b }, 1),
+                Inst::Length { a, .. } => (Inst::Length { dst: d(1, 1), a }, 1),
+                Inst::Normalize { a, .. } => (Inst::Normalize { dst: d(3, 3), a }, 3),
+                Inst::Transform { kind, m, src, .. } => (
+                    Inst::Transform {
+                        kind,
+                        dst: d(3, 3),
+                        m,
+                        src,
+                    },
+                    3,
+                ),
+                other => unreachable!("{other:?}"),
+            }
+        };
+        let mut cases = Vec::new();
+        for a in srcs {
+            for b in srcs {
+                cases.push(Inst::Dot {
+                    dst: f(80, 1, 0),
+                    a,
+                    b,
+                });
+            }
+            cases.push(Inst::Length {
+                dst: f(80, 1, 0),
+                a,
+            });
+            cases.push(Inst::Normalize {
+                dst: f(80, 3, 0),
+                a,
+            });
+            for kind in [TripleKind::Point, TripleKind::Vector, TripleKind::Normal] {
+                cases.push(Inst::Transform {
+                    kind,
+                    dst: f(80, 3, 0),
+                    m: MatSrc::Reg(0),
+                    src: a,
+                });
+            }
+        }
+        for plain in cases {
+            let (full, n) = with(&plain);
+            let run = |i: &Inst| {
+                let mut ctx = ShadingContext::new();
+                ctx.regs.f = image.clone();
+                ctx.geometry(&g, i, &sg, &shim);
+                ctx.regs.f[80..80 + n as usize]
+                    .iter()
+                    .map(|x| x.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(run(&plain), run(&full), "{plain:?}");
+        }
+    }
+
+    /// The memo gives what it stands for, on a hit and after a change of either matrix.
+    #[test]
+    fn space_memo_is_the_inverse_product() {
+        let m = |k: f32| {
+            Mat4::from_cols_array(&std::array::from_fn(|i| {
+                ((i as f32 + k) * 0.71).sin() + if i % 5 == 0 { 2.0 } else { 0.0 }
+            }))
+        };
+        let mut memo = SpaceMemo::default();
+        for (a, b) in [(1.0, 2.0), (1.0, 2.0), (3.0, 2.0), (3.0, 4.0), (1.0, 2.0)] {
+            let (from, to) = (m(a), m(b));
+            let want = (inverse(to) * from).to_cols_array().map(f32::to_bits);
+            assert_eq!(
+                memo.between(from, to).to_cols_array().map(f32::to_bits),
+                want
+            );
+        }
+        // A negative zero is another matrix.
+        let mut z = Mat4::IDENTITY.to_cols_array();
+        z[1] = -0.0;
+        let z = Mat4::from_cols_array(&z);
+        let want = (inverse(Mat4::IDENTITY) * z)
+            .to_cols_array()
+            .map(f32::to_bits);
+        memo.between(Mat4::IDENTITY, Mat4::IDENTITY);
+        assert_eq!(
+            memo.between(z, Mat4::IDENTITY)
+                .to_cols_array()
+                .map(f32::to_bits),
+            want
+        );
     }
 }
