@@ -221,7 +221,7 @@ fn summary() {
             100.0 * hits as f64 / rays.len() as f64
         );
     };
-    for (k, name) in [(1, "nodal BVH4, Fast"), (3, "nodal BVH4, High")] {
+    for (k, name) in [(1, "nodal BVH8, Fast"), (3, "nodal BVH8, High")] {
         let s = scene(blas[k].clone(), BuildQuality::Fast);
         row(name, &|rs| trace(&s, rs));
     }

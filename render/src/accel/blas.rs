@@ -1,6 +1,7 @@
 //! The bottom-level acceleration structure: one per geometry, shared by its instances.
 
-use super::bvh::{Bvh4, LEAF_SIZE, MAX_PRIMS, NO_PRIM, empty_box};
+use super::bvh::{Bvh, LEAF_SIZE, MAX_PRIMS, NO_PRIM, empty_box};
+use super::kernel::Kernel;
 use super::quality::BuildQuality;
 use super::ray::LocalRay;
 use super::subnormal::flush;
@@ -15,7 +16,7 @@ use rayon::prelude::*;
 /// packet of four (no indirection while tracing, one SIMD test per leaf).
 #[derive(Clone, Debug)]
 pub struct Blas {
-    bvh: Bvh4,
+    bvh: Bvh,
     /// Leaf slots `4i..4i + 4` (`bvh.order`) are the lanes of packet `i`.
     packets: Vec<Packet>,
     /// The triangles as given, for refits.
@@ -132,7 +133,7 @@ impl Blas {
                 }
             }
         }
-        let mut bvh = Bvh4::build(&boxes, &ids, quality);
+        let mut bvh = Bvh::build(&boxes, &ids, quality);
         drop(boxes);
         let packets = packets(&bvh.order, |t| {
             fetch(positions, point_count, triangles[t as usize])
@@ -232,20 +233,26 @@ impl Blas {
 
     /// The closest hit before `tmax`, lowering `tmax` to it: (leaf slot, hit).
     #[inline(always)]
-    pub(crate) fn intersect(&self, r: &LocalRay, tmax: &mut f32) -> Option<(u32, TriHit)> {
+    pub(crate) fn intersect(
+        &self,
+        k: impl Kernel,
+        r: &LocalRay,
+        tmax: &mut f32,
+    ) -> Option<(u32, TriHit)> {
         let mut v = Nearest {
             packets: &self.packets,
             ray: r,
             best: None,
         };
-        self.bvh.closest(&r.boxes, tmax, &mut v);
+        self.bvh.closest(k, &r.boxes, tmax, &mut v);
         v.best
     }
 
     /// Whether any triangle is hit before `tmax`.
     #[inline(always)]
-    pub(crate) fn occluded(&self, r: &LocalRay, tmax: f32) -> bool {
+    pub(crate) fn occluded(&self, k: impl Kernel, r: &LocalRay, tmax: f32) -> bool {
         self.bvh.any(
+            k,
             &r.boxes,
             tmax,
             &mut Blocked {

@@ -1,10 +1,10 @@
-//! A 4-wide BVH, built by collapsing obvhs's PLOC BVH2: each node holds its up to four
-//! children's boxes as SIMD lanes, so a ray tests all four at once. The same structure
+//! A wide BVH, built by collapsing obvhs's PLOC BVH2: each node holds its up to `WIDTH`
+//! children's boxes as SIMD lanes, so a ray tests them all at once. The same structure
 //! serves the BLAS (primitives = triangles) and the TLAS (primitives = instances).
 
 use super::quality::BuildQuality;
 use super::subnormal::{above, below};
-use glam::{Vec3A, Vec4};
+use glam::Vec3A;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::leaf_collapser::collapse;
@@ -17,13 +17,35 @@ use obvhs::ploc::PlocBuilder;
 pub(crate) const LEAF: u32 = 1 << 31;
 /// An unused lane (its box is empty, so no ray reaches it).
 pub(crate) const NO_CHILD: u32 = u32::MAX;
-/// Padding in `Bvh4::order` after a leaf of fewer than 4 slots.
+/// Padding in `Bvh::order` after a leaf of fewer than 4 slots.
 pub(crate) const NO_PRIM: u32 = u32::MAX;
 /// Primitives a BVH can hold (leaf references address 2^29 packets of 4): beyond, the
 /// rest are left out.
 pub(crate) const MAX_PRIMS: usize = 1 << 28;
 /// Slots one leaf holds: the width of a triangle packet.
 pub(crate) const LEAF_SIZE: usize = 4;
+/// Children per node: 8 is one AVX register per box plane (on CPUs without AVX, two SSE
+/// halves), and against 4 it takes a third fewer levels to reach a leaf.
+pub(crate) const WIDTH: usize = 8;
+
+/// One f32 per child, aligned for a full-width vector load.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub(crate) struct Lanes(pub [f32; WIDTH]);
+
+impl Lanes {
+    pub(crate) const fn splat(x: f32) -> Lanes {
+        Lanes([x; WIDTH])
+    }
+
+    fn min_element(&self) -> f32 {
+        self.0.iter().copied().fold(f32::INFINITY, f32::min)
+    }
+
+    fn max_element(&self) -> f32 {
+        self.0.iter().copied().fold(f32::NEG_INFINITY, f32::max)
+    }
+}
 
 fn leaf_ref(first: usize, count: usize) -> u32 {
     LEAF | ((first / LEAF_SIZE) as u32) << 2 | (count as u32 - 1)
@@ -37,23 +59,23 @@ pub(crate) fn leaf_range(r: u32) -> (u32, u32) {
 
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-pub(crate) struct Node4 {
+pub(crate) struct Node {
     /// `b[axis][0]` the minima, `b[axis][1]` the maxima; lane `i` is child `i`. Unused
     /// lanes hold an empty (inverted, infinite) box that no ray hits.
-    pub b: [[Vec4; 2]; 3],
-    pub child: [u32; 4],
+    pub b: [[Lanes; 2]; 3],
+    pub child: [u32; WIDTH],
 }
 
-impl Node4 {
-    const EMPTY: Node4 = Node4 {
-        b: [[Vec4::INFINITY, Vec4::NEG_INFINITY]; 3],
-        child: [NO_CHILD; 4],
+impl Node {
+    const EMPTY: Node = Node {
+        b: [[Lanes::splat(f32::INFINITY), Lanes::splat(f32::NEG_INFINITY)]; 3],
+        child: [NO_CHILD; WIDTH],
     };
 
     fn set_lane(&mut self, lane: usize, b: &Aabb) {
         for axis in 0..3 {
-            self.b[axis][0][lane] = b.min[axis];
-            self.b[axis][1][lane] = b.max[axis];
+            self.b[axis][0].0[lane] = b.min[axis];
+            self.b[axis][1].0[lane] = b.max[axis];
         }
     }
 
@@ -68,12 +90,13 @@ impl Node4 {
 }
 
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Bvh4 {
+pub(crate) struct Bvh {
     /// Root first; every child after its parent.
-    pub nodes: Vec<Node4>,
+    pub nodes: Vec<Node>,
     /// Leaf slot → primitive id. Leaves own contiguous slot ranges.
     pub order: Vec<u32>,
-    /// Stack entries a traversal can need (3 per level below the root, plus one).
+    /// Stack entries a traversal can need (`WIDTH − 1` per level below the root, plus
+    /// one).
     pub stack_size: usize,
 }
 
@@ -101,15 +124,15 @@ pub(crate) fn pad(b: Aabb) -> Aabb {
     }
 }
 
-impl Bvh4 {
+impl Bvh {
     /// Builds over `boxes`, where `boxes[i]` bounds primitive `ids[i]`; every box must be
     /// finite and non-empty. Only the first `MAX_PRIMS` are used. Runs in the current
     /// rayon pool.
-    pub(crate) fn build(boxes: &[Aabb], ids: &[u32], quality: BuildQuality) -> Bvh4 {
+    pub(crate) fn build(boxes: &[Aabb], ids: &[u32], quality: BuildQuality) -> Bvh {
         let n = boxes.len().min(ids.len()).min(MAX_PRIMS);
         let (boxes, ids) = (&boxes[..n], &ids[..n]);
         if boxes.is_empty() {
-            return Bvh4::default();
+            return Bvh::default();
         }
         let p = quality.params();
         // obvhs leaves index `primitive_indices`, which equals the ids given only when
@@ -129,7 +152,7 @@ impl Bvh4 {
             p.reinsertion_batch_ratio * p.post_collapse_reinsertion_batch_ratio_multiplier,
             None,
         );
-        let mut bvh = Bvh4::from_bvh2(&bvh2);
+        let mut bvh = Bvh::from_bvh2(&bvh2);
         for slot in &mut bvh.order {
             if *slot != NO_PRIM {
                 *slot = ids[*slot as usize];
@@ -139,17 +162,17 @@ impl Bvh4 {
     }
 
     /// Collapses a BVH2: each node takes its two children, then repeatedly opens the
-    /// inner child of largest surface area until it has four (the usual SAH-greedy
+    /// inner child of largest surface area until it has `WIDTH` (the usual SAH-greedy
     /// collapse). Leaves get their primitives copied to `order` in traversal order, each
     /// leaf at a multiple of 4. Boxes are left for `refit` to fill.
-    fn from_bvh2(b2: &Bvh2) -> Bvh4 {
-        let mut out = Bvh4 {
-            nodes: vec![Node4::EMPTY],
+    fn from_bvh2(b2: &Bvh2) -> Bvh {
+        let mut out = Bvh {
+            nodes: vec![Node::EMPTY],
             order: Vec::with_capacity(b2.primitive_indices.len() * 2),
             stack_size: 1,
         };
         let Some(root) = b2.nodes.first() else {
-            return Bvh4::default();
+            return Bvh::default();
         };
         let prims = |n: &obvhs::bvh2::node::Bvh2Node| {
             let first = n.first_index as usize;
@@ -165,12 +188,13 @@ impl Bvh4 {
         } else {
             todo.push((0u32, 0u32, 1usize));
         }
-        while let Some((n2, n4, d)) = todo.pop() {
+        while let Some((n2, nw, d)) = todo.pop() {
             depth = depth.max(d);
             let first = b2.nodes[n2 as usize].first_index;
-            let mut kids = [first, first + 1, 0, 0];
+            let mut kids = [0; WIDTH];
+            kids[..2].copy_from_slice(&[first, first + 1]);
             let mut len = 2;
-            while len < 4 {
+            while len < WIDTH {
                 let widest = (0..len)
                     .filter(|&k| !b2.nodes[kids[k] as usize].is_leaf())
                     .max_by(|&a, &b| {
@@ -189,14 +213,14 @@ impl Bvh4 {
                     out.leaf(prims(c), d + 1, &mut depth)
                 } else {
                     let id = out.nodes.len() as u32;
-                    out.nodes.push(Node4::EMPTY);
+                    out.nodes.push(Node::EMPTY);
                     todo.push((k, id, d + 1));
                     id
                 };
-                out.nodes[n4 as usize].child[lane] = r;
+                out.nodes[nw as usize].child[lane] = r;
             }
         }
-        out.stack_size = 3 * depth + 1;
+        out.stack_size = (WIDTH - 1) * depth + 1;
         out
     }
 
@@ -210,9 +234,9 @@ impl Bvh4 {
             return leaf_ref(first, prims.len().max(1));
         }
         let id = self.nodes.len();
-        self.nodes.push(Node4::EMPTY);
+        self.nodes.push(Node::EMPTY);
         *depth = (*depth).max(d + 1);
-        for (lane, part) in prims.chunks(prims.len().div_ceil(4)).enumerate() {
+        for (lane, part) in prims.chunks(prims.len().div_ceil(WIDTH)).enumerate() {
             let r = self.leaf(part, d + 1, depth);
             self.nodes[id].child[lane] = r;
         }
@@ -224,7 +248,7 @@ impl Bvh4 {
     pub(crate) fn refit(&mut self, slot_box: impl Fn(usize, u32) -> Aabb) {
         let order = &self.order;
         for i in (0..self.nodes.len()).rev() {
-            for lane in 0..4 {
+            for lane in 0..WIDTH {
                 let child = self.nodes[i].child[lane];
                 let b = if child == NO_CHILD {
                     empty_box()
@@ -251,7 +275,7 @@ impl Bvh4 {
 
     /// The root's box (empty for an empty BVH).
     pub(crate) fn bounds(&self) -> Aabb {
-        self.nodes.first().map_or_else(empty_box, Node4::bounds)
+        self.nodes.first().map_or_else(empty_box, Node::bounds)
     }
 }
 
@@ -260,12 +284,12 @@ pub(crate) mod tests {
     use super::*;
 
     /// `depth` nested nodes, node i holding a leaf of one unit box (slot 4i) and node
-    /// i + 1; its stack needs 3·depth + 1 entries.
-    pub(crate) fn chain(depth: usize) -> Bvh4 {
-        let mut bvh = Bvh4 {
-            nodes: vec![Node4::EMPTY; depth],
+    /// i + 1; its stack needs (WIDTH − 1)·depth + 1 entries.
+    pub(crate) fn chain(depth: usize) -> Bvh {
+        let mut bvh = Bvh {
+            nodes: vec![Node::EMPTY; depth],
             order: Vec::new(),
-            stack_size: 3 * depth + 1,
+            stack_size: (WIDTH - 1) * depth + 1,
         };
         for i in 0..depth {
             let first = bvh.order.len();
@@ -296,10 +320,10 @@ pub(crate) mod tests {
 
     /// Every slot is reached exactly once, every child after its parent, and each box
     /// holds its children.
-    fn check(bvh: &Bvh4, n: usize, ids: &[u32]) {
+    fn check(bvh: &Bvh, n: usize, ids: &[u32]) {
         let mut seen = vec![0u32; bvh.order.len()];
         for (i, node) in bvh.nodes.iter().enumerate() {
-            for lane in 0..4 {
+            for lane in 0..WIDTH {
                 let c = node.child[lane];
                 if c == NO_CHILD {
                     continue;
@@ -312,7 +336,7 @@ pub(crate) mod tests {
                 } else {
                     assert!(c as usize > i);
                     let inner = bvh.nodes[c as usize].bounds();
-                    assert!(inner.min.x >= node.b[0][0][lane] && inner.max.x <= node.b[0][1][lane]);
+                    assert!(inner.min.x >= node.b[0][0].0[lane] && inner.max.x <= node.b[0][1].0[lane]);
                 }
             }
         }
@@ -336,20 +360,20 @@ pub(crate) mod tests {
             for q in [BuildQuality::Fast, BuildQuality::High] {
                 let boxes = unit_boxes(n);
                 let ids: Vec<u32> = (0..n as u32).map(|i| 3 * i + 1).collect();
-                let mut bvh = Bvh4::build(&boxes, &ids, q);
+                let mut bvh = Bvh::build(&boxes, &ids, q);
                 bvh.refit(|_, id| boxes[(id as usize - 1) / 3]);
                 check(&bvh, n, &ids);
                 let b = bvh.bounds();
                 assert!(b.min.x < 0.0 && b.max.x > n as f32 - 0.5);
             }
         }
-        assert!(Bvh4::build(&[], &[], BuildQuality::Fast).nodes.is_empty());
+        assert!(Bvh::build(&[], &[], BuildQuality::Fast).nodes.is_empty());
     }
 
     #[test]
     fn oversized_leaves_become_subtrees() {
-        let mut bvh = Bvh4 {
-            nodes: vec![Node4::EMPTY],
+        let mut bvh = Bvh {
+            nodes: vec![Node::EMPTY],
             order: Vec::new(),
             stack_size: 1,
         };

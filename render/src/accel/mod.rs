@@ -1,4 +1,4 @@
-//! Ray acceleration: one BLAS per geometry (a 4-wide BVH built with obvhs's PLOC), shared
+//! Ray acceleration: one BLAS per geometry (an 8-wide BVH built with obvhs's PLOC), shared
 //! by all its instances, and a TLAS over the instances, each placed by an f64 matrix.
 //!
 //! Numerics: rays reach object space through the f64 inverse and are rounded to f32 only
@@ -10,6 +10,7 @@ mod blas;
 mod bvh;
 mod hit;
 mod instance;
+mod kernel;
 mod quality;
 mod ray;
 mod scene;

@@ -15,8 +15,8 @@ pub enum BuildQuality {
 }
 
 impl BuildQuality {
-    /// obvhs parameters; leaves hold at most 4 primitives, the width of our nodes, which
-    /// measured faster than obvhs's default of 8 (see `benches/trace.rs`).
+    /// obvhs parameters; leaves hold at most 4 primitives, the width of a triangle
+    /// packet, which measured faster than obvhs's default of 8 (see `benches/trace.rs`).
     pub(crate) fn params(self) -> BvhBuildParams {
         let mut p = match self {
             BuildQuality::Fast => BvhBuildParams::very_fast_build(),

@@ -53,18 +53,54 @@ pub(crate) fn usable(org: Vec3A, dir: Vec3A, tmin: f32) -> bool {
         && !tmin.is_nan()
 }
 
-/// The last object-space ray a query derived, by its direction: instances whose
-/// transforms have the same linear part (translated copies, the common case) get the
-/// same f32 direction, and then only the origin's part of the setup is redone.
-#[derive(Default)]
+/// The object-space rays of one query's instances. Instances whose transforms have the
+/// same linear part (translated copies, the common case) get the same f32 direction: the
+/// last ray derived is kept by its direction, and for the next only the origin's part of
+/// the setup is redone. Instances placed by the identity take the world ray itself.
 pub(crate) struct LocalRays {
+    world: WorldRay,
+    identity: Option<LocalRay>,
     last: Option<([u32; 3], LocalRay)>,
 }
 
+/// A query's ray in f32 world space, for the TLAS: its box test widened for the rounding
+/// of the origin (`TLAS_MARGIN`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct WorldRay {
+    pub org: Vec3A,
+    pub dir: Vec3A,
+    pub boxes: BoxRay,
+    pub tmin: f32,
+    pub tmax: f32,
+}
+
 impl LocalRays {
-    /// Equals `LocalRay::new(org, dir, tmin)` for the `tmin` of every call.
+    pub(crate) fn new(world: WorldRay) -> LocalRays {
+        LocalRays {
+            world,
+            identity: None,
+            last: None,
+        }
+    }
+
+    /// The ray of an instance placed by the identity: the world ray, which is the f32
+    /// rounding of the same f64 ray (the identity's f64 product is exact, up to the sign
+    /// of zeros, which no test depends on). Its box test keeps the TLAS margin, which only
+    /// widens boxes: the triangle test decides.
     #[inline(always)]
-    pub(crate) fn get(&mut self, org: Vec3A, dir: Vec3A, tmin: f32) -> Option<LocalRay> {
+    pub(crate) fn identity(&mut self) -> LocalRay {
+        let w = &self.world;
+        *self.identity.get_or_insert_with(|| LocalRay {
+            boxes: w.boxes,
+            tri: TriRay::new(w.org, w.dir),
+            tmin: w.tmin,
+        })
+    }
+
+    /// Equals `LocalRay::new(org, dir, tmin)` for the `tmin` of the world ray.
+    #[inline(always)]
+    pub(crate) fn get(&mut self, org: Vec3A, dir: Vec3A) -> Option<LocalRay> {
+        let tmin = self.world.tmin;
         let (org, dir) = (flush(org), flush(dir));
         let key = dir.to_array().map(f32::to_bits);
         if let Some((k, r)) = &self.last

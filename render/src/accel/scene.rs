@@ -1,11 +1,12 @@
 //! The two-level scene: a TLAS over instances, each an f64-placed shared BLAS.
 
 use super::blas::Blas;
-use super::bvh::{Bvh4, NO_PRIM, empty_box};
+use super::bvh::{Bvh, NO_PRIM, empty_box};
 use super::hit::Hit;
 use super::instance::{ALL_RAYS, Instance, Placed, Rejection, TLAS_MARGIN, object_org_dir};
+use super::kernel::{Dispatched, Kernel, dispatch};
 use super::quality::BuildQuality;
-use super::ray::{LocalRay, LocalRays, Ray, usable};
+use super::ray::{LocalRay, LocalRays, Ray, WorldRay, usable};
 use super::subnormal::flush;
 use super::traverse::{Any, BoxRay, Closest};
 use super::triangle::TriHit;
@@ -26,7 +27,7 @@ pub struct Scene {
     instances: Vec<Option<Instance>>,
     /// Committed: instance id → ready instance, or why it is left out.
     placed: Vec<Option<Result<Placed, Rejection>>>,
-    tlas: Bvh4,
+    tlas: Bvh,
     /// TLAS slot → what tracing needs of its instance, in the TLAS's leaf order (`None`
     /// for padding): a leaf's instances share cache lines, and a ray entering one reads
     /// one compact record instead of `tlas.order`, `placed` and the `Blas` behind its `Arc`.
@@ -50,6 +51,7 @@ struct Hot {
     blas: Option<Arc<Blas>>,
     id: u32,
     mask: u32,
+    identity: bool,
 }
 
 impl Hot {
@@ -59,14 +61,18 @@ impl Hot {
             blas: Some(p.blas.clone()),
             id,
             mask: p.mask,
+            identity: p.identity,
         }
     }
 
     /// The world ray in object space, as [`Placed::local_ray`] computes it.
     #[inline(always)]
-    fn local_ray(&self, rays: &mut LocalRays, ray: &Ray, tmin: f32) -> Option<LocalRay> {
+    fn local_ray(&self, rays: &mut LocalRays, ray: &Ray) -> Option<LocalRay> {
+        if self.identity {
+            return Some(rays.identity());
+        }
         let (o, d) = object_org_dir(&self.to_object, ray);
-        rays.get(o, d, tmin)
+        rays.get(o, d)
     }
 }
 
@@ -289,7 +295,7 @@ impl Scene {
                 ids.push(id as u32);
             }
         }
-        self.tlas = Bvh4::build(&boxes, &ids, self.quality);
+        self.tlas = Bvh::build(&boxes, &ids, self.quality);
         let placed = &self.placed;
         self.tlas.refit(|_, id| world_box(placed, id));
         self.slot_of = vec![NO_PRIM; self.placed.len()];
@@ -321,16 +327,30 @@ impl Scene {
     /// with `mask` (visibility by ray type). The mask sits with the instance's transform,
     /// so the test costs no memory access of its own.
     pub fn intersect_masked(&self, ray: &Ray, mask: u32) -> Option<Hit> {
-        let (world, tmin, mut tmax) = world_ray(ray)?;
+        struct Query<'a>(&'a Scene, &'a Ray, u32);
+        impl Dispatched<Option<Hit>> for Query<'_> {
+            #[inline(always)]
+            fn call<K: Kernel>(self, k: K) -> Option<Hit> {
+                self.0.closest_with(k, self.1, self.2)
+            }
+        }
+        dispatch(Query(self, ray, mask))
+    }
+
+    /// [`Scene::intersect_masked`] with the box test `k`.
+    #[inline(always)]
+    pub(crate) fn closest_with(&self, k: impl Kernel, ray: &Ray, mask: u32) -> Option<Hit> {
+        let world = world_ray(ray)?;
+        let mut tmax = world.tmax;
         let mut v = Nearest {
+            kernel: k,
             scene: self,
             ray,
-            tmin,
             mask,
-            rays: LocalRays::default(),
+            rays: LocalRays::new(world),
             best: None,
         };
-        self.tlas.closest(&world, &mut tmax, &mut v);
+        self.tlas.closest(k, &world.boxes, &mut tmax, &mut v);
         let (id, slot, h) = v.best?;
         Some(Hit::new(id, self.live(id)?, slot, h))
     }
@@ -342,24 +362,37 @@ impl Scene {
 
     /// Whether an instance whose mask shares a bit with `mask` blocks `ray`.
     pub fn occluded_masked(&self, ray: &Ray, mask: u32) -> bool {
-        let Some((world, tmin, tmax)) = world_ray(ray) else {
+        struct Query<'a>(&'a Scene, &'a Ray, u32);
+        impl Dispatched<bool> for Query<'_> {
+            #[inline(always)]
+            fn call<K: Kernel>(self, k: K) -> bool {
+                self.0.any_with(k, self.1, self.2)
+            }
+        }
+        dispatch(Query(self, ray, mask))
+    }
+
+    /// [`Scene::occluded_masked`] with the box test `k`.
+    #[inline(always)]
+    pub(crate) fn any_with(&self, k: impl Kernel, ray: &Ray, mask: u32) -> bool {
+        let Some(world) = world_ray(ray) else {
             return false;
         };
         let mut v = Blocked {
+            kernel: k,
             scene: self,
             ray,
-            tmin,
             mask,
-            rays: LocalRays::default(),
+            rays: LocalRays::new(world),
         };
-        self.tlas.any(&world, tmax, &mut v)
+        self.tlas.any(k, &world.boxes, world.tmax, &mut v)
     }
 
     /// Every hit of `ray`, testing every triangle of every instance without the BVHs:
     /// the reference the tests hold traversal to, and a debugging aid. Slow.
     pub fn all_hits(&self, ray: &Ray) -> Vec<Hit> {
         let mut out = Vec::new();
-        let Some((_, tmin, tmax)) = world_ray(ray) else {
+        let Some(WorldRay { tmin, tmax, .. }) = world_ray(ray) else {
             return out;
         };
         for id in 0..self.placed.len() as u32 {
@@ -381,16 +414,16 @@ impl Scene {
 }
 
 /// Closest-hit TLAS leaf: each instance's BLAS, in its object space.
-struct Nearest<'a> {
+struct Nearest<'a, K> {
+    kernel: K,
     scene: &'a Scene,
     ray: &'a Ray,
-    tmin: f32,
     mask: u32,
     rays: LocalRays,
     best: Option<(u32, u32, TriHit)>,
 }
 
-impl Closest for Nearest<'_> {
+impl<K: Kernel> Closest for Nearest<'_, K> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, tmax: &mut f32) {
         for slot in first..first + count {
@@ -401,25 +434,25 @@ impl Closest for Nearest<'_> {
             if h.mask & self.mask == 0 {
                 continue;
             }
-            let Some(local) = h.local_ray(&mut self.rays, self.ray, self.tmin) else {
+            let Some(local) = h.local_ray(&mut self.rays, self.ray) else {
                 continue;
             };
-            if let Some((s, hit)) = blas.intersect(&local, tmax) {
+            if let Some((s, hit)) = blas.intersect(self.kernel, &local, tmax) {
                 self.best = Some((h.id, s, hit));
             }
         }
     }
 }
 
-struct Blocked<'a> {
+struct Blocked<'a, K> {
+    kernel: K,
     scene: &'a Scene,
     ray: &'a Ray,
-    tmin: f32,
     mask: u32,
     rays: LocalRays,
 }
 
-impl Any for Blocked<'_> {
+impl<K: Kernel> Any for Blocked<'_, K> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, tmax: f32) -> bool {
         (first..first + count).any(|slot| {
@@ -428,8 +461,8 @@ impl Any for Blocked<'_> {
             };
             let Some(blas) = &h.blas else { return false };
             h.mask & self.mask != 0
-                && h.local_ray(&mut self.rays, self.ray, self.tmin)
-                    .is_some_and(|local| blas.occluded(&local, tmax))
+                && h.local_ray(&mut self.rays, self.ray)
+                    .is_some_and(|local| blas.occluded(self.kernel, &local, tmax))
         })
     }
 }
@@ -441,10 +474,9 @@ fn world_box(placed: &[Option<Result<Placed, Rejection>>], id: u32) -> Aabb {
     }
 }
 
-/// The ray in f32 world space for the TLAS, its box test widened for the rounding of the
-/// origin, and its `tmin`, `tmax` in f32.
+/// The ray in f32 world space for the TLAS.
 #[inline]
-fn world_ray(ray: &Ray) -> Option<(BoxRay, f32, f32)> {
+fn world_ray(ray: &Ray) -> Option<WorldRay> {
     let (org, dir) = (flush(ray.origin.as_vec3a()), flush(ray.dir.as_vec3a()));
     let (tmin, tmax) = (ray.tmin as f32, ray.tmax as f32);
     // A non-finite f64 coordinate stays non-finite in f32, so `usable` rejects it too.
@@ -452,5 +484,80 @@ fn world_ray(ray: &Ray) -> Option<(BoxRay, f32, f32)> {
         return None;
     }
     let margin = (org.abs().max_element() * 0.5 * TLAS_MARGIN).max(f32::MIN_POSITIVE);
-    Some((BoxRay::with_margin(org, dir, tmin, margin), tmin, tmax))
+    Some(WorldRay {
+        org,
+        dir,
+        boxes: BoxRay::with_margin(org, dir, tmin, margin),
+        tmin,
+        tmax,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::kernel::Halves;
+    use glam::{DMat4, DVec3};
+
+    /// The portable kernel traces exactly what the dispatched one (AVX here, where the
+    /// CPU has it) does, through both levels: the brute-force property tests of
+    /// `tests/accel.rs` run on the dispatched kernel, and this carries them over.
+    #[test]
+    fn the_portable_kernel_traces_what_the_dispatched_one_does() {
+        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rnd = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut scene = Scene::new(BuildQuality::Fast);
+        for g in 0..3 {
+            let positions: Vec<f32> = (0..600).map(|_| rnd() as f32).collect();
+            let tris: Vec<[u32; 3]> = (0..200).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+            let blas = Blas::build(&positions, &tris, BuildQuality::High);
+            scene.set_geometry(g, Some(Arc::new(blas)));
+        }
+        for id in 0..40u32 {
+            let transform = if id % 4 == 0 {
+                DMat4::IDENTITY
+            } else {
+                DMat4::from_scale_rotation_translation(
+                    DVec3::splat(0.5 + rnd().abs()),
+                    glam::DQuat::from_rotation_y(rnd() * 3.0),
+                    DVec3::new(rnd(), rnd(), rnd()) * 4.0,
+                )
+            };
+            let inst = Instance {
+                geometry: id % 3,
+                transform,
+                mask: 1 << (id % 2),
+            };
+            scene.set_instance(id, Some(inst));
+        }
+        scene.commit();
+        let (mut hits, mut blocked) = (0, 0);
+        for i in 0..4000 {
+            let origin = DVec3::new(rnd(), rnd(), rnd()) * 8.0;
+            let dir = DVec3::new(rnd(), rnd(), rnd());
+            let mut ray = Ray::new(origin, dir);
+            ray.tmax = if i % 3 == 0 {
+                f64::INFINITY
+            } else {
+                rnd().abs() * 10.0
+            };
+            let mask = [ALL_RAYS, 1, 2][i % 3];
+            let want = scene.intersect_masked(&ray, mask);
+            assert_eq!(scene.closest_with(Halves, &ray, mask), want, "ray {i}");
+            let occluded = scene.occluded_masked(&ray, mask);
+            assert_eq!(scene.any_with(Halves, &ray, mask), occluded, "ray {i}");
+            hits += want.is_some() as usize;
+            blocked += occluded as usize;
+        }
+        // The rays are worth comparing: many hit, many miss.
+        assert!(
+            (400..3600).contains(&hits) && (400..3600).contains(&blocked),
+            "{hits} {blocked}"
+        );
+    }
 }

@@ -1,4 +1,4 @@
-//! Ray traversal of a [`Bvh4`]: closest hit (children front to back) and any hit.
+//! Ray traversal of a [`Bvh`]: closest hit (children front to back) and any hit.
 //!
 //! The slab test is conservative: far distances are scaled by `1 + 2γ₃` (Ize, "Robust BVH
 //! Ray Traversal", JCGT 2013), so rounding never culls a box the ray touches, and a
@@ -8,37 +8,40 @@
 //! its primitives (`bvh::pad`), no primitive touches such a plane: hit or miss, that box
 //! holds nothing the ray can hit.
 //!
-//! Children hit are ordered by entry distance with a branch-free sorting network over
-//! 64-bit keys (distance bits above, child reference below), which measured faster than
-//! branchy insertion: the hit masks are too irregular to predict.
+//! Children hit are ordered by entry distance over 64-bit keys (distance bits above, child
+//! reference below).
+//! The box test itself is the [`Kernel`] the query was dispatched with (AVX or two
+//! 4-lane halves).
 
-use super::bvh::{Bvh4, LEAF, Node4, leaf_range};
-use glam::{Vec3A, Vec4};
+use super::bvh::{Bvh, LEAF, Lanes, Node, WIDTH, leaf_range};
+use super::kernel::Kernel;
+use glam::Vec3A;
 use std::mem::MaybeUninit;
 
 const GAMMA3: f32 = 3.0 * (f32::EPSILON / 2.0) / (1.0 - 3.0 * (f32::EPSILON / 2.0));
-const ROBUST: f32 = 1.0 + 2.0 * GAMMA3;
+pub(super) const ROBUST: f32 = 1.0 + 2.0 * GAMMA3;
 /// Boxes are culled against the closest hit so far only beyond this factor of its
 /// distance: the triangle test's `t` has errors of its own (large for grazing triangles),
 /// so a hit can come out slightly nearer than the entry of the box that holds it, and a
 /// box entered just past the current hit may still hold a nearer one. The triangle test
 /// itself keeps the exact bound, so the result is the true closest hit.
-const CULL: f32 = 1.0 + 1.0 / 4096.0;
+pub(super) const CULL: f32 = 1.0 + 1.0 / 4096.0;
 
-/// Stack entries kept inline; deeper trees traverse with a heap stack.
-const INLINE_STACK: usize = 64;
+/// Stack entries kept inline (left uninitialised, so their number costs nothing); deeper
+/// trees traverse with a heap stack.
+const INLINE_STACK: usize = 256;
 
-/// A ray prepared for box tests against 4 lanes at once.
+/// A ray prepared for box tests against all lanes of a node at once.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct BoxRay {
     /// Origin for the near planes and for the far planes: equal, or moved apart by a
     /// margin that widens every box (`with_margin`).
-    org_near: [Vec4; 3],
-    org_far: [Vec4; 3],
-    inv: [Vec4; 3],
+    pub(super) org_near: [Lanes; 3],
+    pub(super) org_far: [Lanes; 3],
+    pub(super) inv: [Lanes; 3],
     /// Per axis, whether the direction is negative: then the maxima are the near planes.
     neg: [bool; 3],
-    tmin: Vec4,
+    pub(super) tmin: Lanes,
 }
 
 impl BoxRay {
@@ -52,8 +55,8 @@ impl BoxRay {
     /// [`BoxRay::with_margin`] of the same direction from another origin (no division).
     #[inline(always)]
     pub(crate) fn moved(&self, org: Vec3A, margin: f32) -> BoxRay {
-        let inv = Vec3A::new(self.inv[0].x, self.inv[1].x, self.inv[2].x);
-        BoxRay::with_inverse(org, inv, self.tmin.x, margin)
+        let inv = Vec3A::new(self.inv[0].0[0], self.inv[1].0[0], self.inv[2].0[0]);
+        BoxRay::with_inverse(org, inv, self.tmin.0[0], margin)
     }
 
     #[inline(always)]
@@ -63,29 +66,26 @@ impl BoxRay {
         let m = Vec3A::splat(margin).copysign(inv);
         let (near, far) = (org + m, org - m);
         BoxRay {
-            org_near: [near.x, near.y, near.z].map(Vec4::splat),
-            org_far: [far.x, far.y, far.z].map(Vec4::splat),
-            inv: [inv.x, inv.y, inv.z].map(Vec4::splat),
+            org_near: [near.x, near.y, near.z].map(Lanes::splat),
+            org_far: [far.x, far.y, far.z].map(Lanes::splat),
+            inv: [inv.x, inv.y, inv.z].map(Lanes::splat),
             neg: [inv.x, inv.y, inv.z].map(f32::is_sign_negative),
-            tmin: Vec4::splat(tmin),
+            tmin: Lanes::splat(tmin),
         }
     }
 
-    /// Entry distances of the four lanes and the mask of lanes entered before `tmax`
-    /// (give or take `CULL`).
+    /// Per axis, the planes the ray enters a node's boxes through.
     #[inline(always)]
-    fn hit4(&self, n: &Node4, tmax: f32) -> (Vec4, u32) {
-        let near = |a: usize| n.b[a][self.neg[a] as usize];
-        let far = |a: usize| n.b[a][!self.neg[a] as usize];
-        let tnx = (near(0) - self.org_near[0]) * self.inv[0];
-        let tny = (near(1) - self.org_near[1]) * self.inv[1];
-        let tnz = (near(2) - self.org_near[2]) * self.inv[2];
-        let tfx = (far(0) - self.org_far[0]) * self.inv[0];
-        let tfy = (far(1) - self.org_far[1]) * self.inv[1];
-        let tfz = (far(2) - self.org_far[2]) * self.inv[2];
-        let tn = tnx.max(tny).max(tnz).max(self.tmin);
-        let tf = (tfx.min(tfy).min(tfz) * ROBUST).min(Vec4::splat(tmax * CULL));
-        (tn, tn.cmple(tf).bitmask())
+    pub(super) fn near_planes<'n>(&self, n: &'n Node) -> [&'n Lanes; 3] {
+        let [x, y, z] = self.neg.map(usize::from);
+        [&n.b[0][x], &n.b[1][y], &n.b[2][z]]
+    }
+
+    /// Per axis, the planes the ray leaves them through.
+    #[inline(always)]
+    pub(super) fn far_planes<'n>(&self, n: &'n Node) -> [&'n Lanes; 3] {
+        let [x, y, z] = self.neg.map(|neg| usize::from(!neg));
+        [&n.b[0][x], &n.b[1][y], &n.b[2][z]]
     }
 }
 
@@ -112,49 +112,51 @@ fn order_bits(t: f32) -> u32 {
     }
 }
 
-#[inline(always)]
-fn sort2(a: &mut u64, b: &mut u64) {
-    let (lo, hi) = ((*a).min(*b), (*a).max(*b));
-    *a = lo;
-    *b = hi;
-}
-
-impl Bvh4 {
+impl Bvh {
     /// Visits the leaves the ray reaches, nearest box first, skipping boxes beyond
     /// `tmax`.
     #[inline(always)]
-    pub(crate) fn closest(&self, ray: &BoxRay, tmax: &mut f32, leaf: &mut impl Closest) {
+    pub(crate) fn closest(
+        &self,
+        k: impl Kernel,
+        ray: &BoxRay,
+        tmax: &mut f32,
+        leaf: &mut impl Closest,
+    ) {
         if self.nodes.is_empty() {
             return;
         }
         // Left uninitialised (zeroing it was 2% of a primary ray): only entries below
         // the stack pointer are read, and each was written when pushed.
         if self.stack_size <= INLINE_STACK {
-            self.closest_with(&mut [MaybeUninit::uninit(); INLINE_STACK], ray, tmax, leaf);
+            self.closest_with(k, &mut [MaybeUninit::uninit(); INLINE_STACK], ray, tmax, leaf);
         } else {
             let mut stack = vec![MaybeUninit::uninit(); self.stack_size];
-            self.closest_with(&mut stack, ray, tmax, leaf);
+            self.closest_with(k, &mut stack, ray, tmax, leaf);
         }
     }
 
     #[inline(always)]
     fn closest_with(
         &self,
+        k: impl Kernel,
         stack: &mut [MaybeUninit<u64>],
         ray: &BoxRay,
         tmax: &mut f32,
         leaf: &mut impl Closest,
     ) {
         let (mut sp, mut cur) = (0, 0);
-        while self.step(stack, &mut sp, &mut cur, ray, tmax, leaf) {}
+        while self.step(k, stack, &mut sp, &mut cur, ray, tmax, leaf) {}
     }
 
     /// One step of a closest-hit traversal: the node or leaf `cur`, then the next one to
     /// visit into `cur`. False once nothing is left. A traversal starts at `cur = 0`
     /// with an empty stack (`sp = 0`) of `stack_size` entries.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn step(
         &self,
+        k: impl Kernel,
         stack: &mut [MaybeUninit<u64>],
         sp: &mut usize,
         cur: &mut u32,
@@ -166,9 +168,9 @@ impl Bvh4 {
             let (first, count) = leaf_range(*cur);
             leaf.visit(first, count, tmax);
         } else if let Some(node) = self.nodes.get(*cur as usize) {
-            let (tn, mask) = ray.hit4(node, *tmax);
+            let (tn, mask) = k.hit(ray, node, *tmax);
             if mask != 0 {
-                let tn = tn.to_array();
+                let tn = tn.0;
                 let key =
                     |lane: usize| (order_bits(tn[lane]) as u64) << 32 | node.child[lane] as u64;
                 let l0 = mask.trailing_zeros() as usize;
@@ -188,27 +190,30 @@ impl Bvh4 {
                     *cur = node.child[near];
                     return true;
                 }
-                let mut k = [u64::MAX; 4];
-                for (lane, k) in k.iter_mut().enumerate() {
-                    if mask & (1 << lane) != 0 {
-                        *k = key(lane);
+                // Three or more: sorted by insertion (few enough), the farther ones
+                // pushed farthest deepest.
+                let mut keys = [0u64; WIDTH];
+                let mut n = 0;
+                let mut m = mask;
+                while m != 0 {
+                    let lane = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    let e = key(lane);
+                    let mut j = n;
+                    while j > 0 && keys[j - 1] < e {
+                        keys[j] = keys[j - 1];
+                        j -= 1;
                     }
+                    keys[j] = e;
+                    n += 1;
                 }
-                let [mut a, mut b, mut c, mut d] = k;
-                sort2(&mut a, &mut b);
-                sort2(&mut c, &mut d);
-                sort2(&mut a, &mut c);
-                sort2(&mut b, &mut d);
-                sort2(&mut b, &mut c);
-                let n = mask.count_ones() as usize;
-                // Farther children wait on the stack, farthest deepest.
-                for &e in [d, c, b][4 - n..].iter() {
+                for &e in &keys[..n - 1] {
                     if let Some(slot) = stack.get_mut(*sp) {
                         *slot = MaybeUninit::new(e);
                         *sp += 1;
                     }
                 }
-                *cur = a as u32;
+                *cur = keys[n - 1] as u32;
                 return true;
             }
         }
@@ -229,21 +234,22 @@ impl Bvh4 {
     /// Visits the leaves the ray reaches before `tmax` in no particular order until one
     /// holds an occluder.
     #[inline(always)]
-    pub(crate) fn any(&self, ray: &BoxRay, tmax: f32, leaf: &mut impl Any) -> bool {
+    pub(crate) fn any(&self, k: impl Kernel, ray: &BoxRay, tmax: f32, leaf: &mut impl Any) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
         if self.stack_size < INLINE_STACK {
-            self.any_with(&mut [MaybeUninit::uninit(); INLINE_STACK], ray, tmax, leaf)
+            self.any_with(k, &mut [MaybeUninit::uninit(); INLINE_STACK], ray, tmax, leaf)
         } else {
             let mut stack = vec![MaybeUninit::uninit(); self.stack_size + 1];
-            self.any_with(&mut stack, ray, tmax, leaf)
+            self.any_with(k, &mut stack, ray, tmax, leaf)
         }
     }
 
     #[inline(always)]
     fn any_with(
         &self,
+        k: impl Kernel,
         stack: &mut [MaybeUninit<u32>],
         ray: &BoxRay,
         tmax: f32,
@@ -268,7 +274,7 @@ impl Bvh4 {
             let Some(node) = self.nodes.get(cur as usize) else {
                 continue;
             };
-            let (_, mut mask) = ray.hit4(node, tmax);
+            let (_, mut mask) = k.hit(ray, node, tmax);
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -286,6 +292,7 @@ impl Bvh4 {
 mod tests {
     use super::*;
     use crate::accel::bvh::tests::chain;
+    use crate::accel::kernel::Halves;
 
     struct Count(Vec<u32>);
 
@@ -311,7 +318,7 @@ mod tests {
             let ray = BoxRay::with_margin(Vec3A::new(0.5, 0.5, -10.0), Vec3A::Z, 0.0, 0.0);
             let mut c = Count(Vec::new());
             let mut tmax = f32::INFINITY;
-            bvh.closest(&ray, &mut tmax, &mut c);
+            bvh.closest(Halves, &ray, &mut tmax, &mut c);
             c.0.sort_unstable();
             assert_eq!(
                 c.0,
@@ -319,13 +326,13 @@ mod tests {
                 "{depth}"
             );
             let mut a = Count(Vec::new());
-            assert!(!bvh.any(&ray, f32::INFINITY, &mut a));
+            assert!(!bvh.any(Halves, &ray, f32::INFINITY, &mut a));
             assert_eq!(a.0.len(), depth);
             // A ray beside the boxes reaches nothing.
             let miss = BoxRay::with_margin(Vec3A::new(5.0, 0.5, -10.0), Vec3A::Z, 0.0, 0.0);
             let mut m = Count(Vec::new());
             let mut tmax = f32::INFINITY;
-            bvh.closest(&miss, &mut tmax, &mut m);
+            bvh.closest(Halves, &miss, &mut tmax, &mut m);
             assert!(m.0.is_empty());
         }
     }
