@@ -45,7 +45,7 @@ pub(crate) fn bjfinal(mut a: u32, mut b: u32, mut c: u32) -> u32 {
     c
 }
 
-const fn seed(len: u32) -> u32 {
+pub(crate) const fn seed(len: u32) -> u32 {
     0xdead_beef_u32.wrapping_add(len << 2).wrapping_add(13)
 }
 

@@ -35,6 +35,8 @@ mod hash;
 mod names;
 mod periodic;
 mod perlin;
+#[cfg(target_arch = "x86_64")]
+mod perlin_sse2;
 mod simplex;
 
 use glam::Vec3;

@@ -33,14 +33,21 @@ impl Lattice {
         }
     }
 
-    /// The hashes of the `2^N` corners of `cell` (`K` = 2^N; corner `k` steps axis `d` by
-    /// one when bit `d` of `k` is set). Each axis is wrapped once, not once per corner.
+    /// The lattice words of each axis' two cell edges, `cell` and `cell + 1`, wrapped.
     #[inline(always)]
-    pub(crate) fn corner_hashes<const N: usize, const K: usize>(&self, cell: [i32; N]) -> [u32; K] {
+    pub(crate) fn edges<const N: usize>(&self, cell: [i32; N]) -> [[u32; 2]; N] {
         let mut edges = [[0u32; 2]; N];
         for (d, e) in edges.iter_mut().enumerate() {
             *e = [self.wrap(d, cell[d]), self.wrap(d, cell[d].wrapping_add(1))];
         }
+        edges
+    }
+
+    /// The hashes of the `2^N` corners of `cell` (`K` = 2^N; corner `k` steps axis `d` by
+    /// one when bit `d` of `k` is set). Each axis is wrapped once, not once per corner.
+    #[inline(always)]
+    pub(crate) fn corner_hashes<const N: usize, const K: usize>(&self, cell: [i32; N]) -> [u32; K] {
+        let edges = self.edges(cell);
         let mut hashes = [0u32; K];
         for (k, h) in hashes.iter_mut().enumerate() {
             let mut words = [0u32; N];

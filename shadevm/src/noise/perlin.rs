@@ -137,6 +137,31 @@ fn perlin3<T: Scalar, const N: usize>(x: T, y: T, z: T, lat: &Lattice) -> [T; N]
     let (yi, fy) = split(y);
     let (zi, fz) = split(z);
     let (u, v, w) = (fade(fx), fade(fy), fade(fz));
+    #[cfg(target_arch = "x86_64")]
+    if !T::HAS_DERIVS {
+        let (frac, fades) = ([fx, fy, fz].map(T::value), [u, v, w].map(T::value));
+        let edges = lat.edges([xi, yi, zi]);
+        // SAFETY: SSE2 is part of every x86-64 target, so the kernel's instructions exist.
+        let r = unsafe { super::perlin_sse2::perlin3::<N>(frac, fades, edges) };
+        return r.map(|c| T::constant(c) * SCALE3);
+    }
+    perlin3_lanes(fx, fy, fz, u, v, w, [xi, yi, zi], lat)
+}
+
+/// [`perlin3`] after the split, one corner at a time (derivatives, and other targets).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn perlin3_lanes<T: Scalar, const N: usize>(
+    fx: T,
+    fy: T,
+    fz: T,
+    u: T,
+    v: T,
+    w: T,
+    cell: [i32; 3],
+    lat: &Lattice,
+) -> [T; N] {
+    let [xi, yi, zi] = cell;
     // The offsets from the far corners (what `offsets` gives on the axes a corner steps).
     let (gx, gy, gz) = (fx - 1.0, fy - 1.0, fz - 1.0);
     // hash[k] for corner k = x + 2y + 4z.
@@ -198,6 +223,48 @@ fn offsets<T: Scalar, const N: usize>(frac: [T; N], k: usize) -> [T; N] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The SSE2 kernel gives the scalar one's bits: values and vector components, on an
+    /// unbounded and a periodic lattice, at ordinary, negative, huge and non-finite points.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn sse2_kernel_equals_the_scalar_one() {
+        fn scalar<const N: usize>(p: [f32; 3], lat: &Lattice) -> [f32; N] {
+            let [(xi, fx), (yi, fy), (zi, fz)] = p.map(split);
+            perlin3_lanes(fx, fy, fz, fade(fx), fade(fy), fade(fz), [xi, yi, zi], lat)
+        }
+        let mut s = 0x2545_f491_u32;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 17;
+            s ^= s << 5;
+            s
+        };
+        let mut points = vec![
+            [0.0, 0.0, 0.0],
+            [-0.0, 1.0, -1.0],
+            [0.5, -0.5, 7.25],
+            [f32::NAN, 0.3, 0.2],
+            [f32::INFINITY, -3.5, 1e30],
+            [3.0e9, -3.0e9, 16_777_216.0],
+        ];
+        for _ in 0..20_000 {
+            let v = |b: u32| (b as i32) as f32 / 16_777_216.0;
+            points.push([v(next()), v(next()), v(next())]);
+            points.push([f32::from_bits(next()), v(next()), f32::from_bits(next())]);
+        }
+        let lattices = [Lattice::UNBOUNDED, Lattice::periodic([3.0, 5.0, 2.0, 1.0])];
+        for p in points {
+            for lat in &lattices {
+                let [x, y, z] = p;
+                let bits = |v: &[f32]| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+                let one: [f32; 1] = perlin3(x, y, z, lat);
+                let three: [f32; 3] = perlin3(x, y, z, lat);
+                assert_eq!(bits(&one), bits(&scalar::<1>(p, lat)), "{p:?} {lat:?}");
+                assert_eq!(bits(&three), bits(&scalar::<3>(p, lat)), "{p:?} {lat:?}");
+            }
+        }
+    }
 
     #[test]
     fn fade_fixes_ends_and_middle() {

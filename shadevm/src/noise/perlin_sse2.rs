@@ -1,0 +1,126 @@
+//! Perlin's 3D kernel on plain floats with SSE2, which every x86-64 target has: the eight
+//! corner hashes as two vectors of four lanes (corners `x + 2y` at the cell's lower and
+//! upper z), the gradients and the blend along z on those lanes, then along x and y.
+//!
+//! Each lane runs the scalar kernel's operations in its order (integer lookup3 steps; float
+//! multiplies, adds and sign flips, which SSE rounds as the scalar instructions do), so the
+//! bits are the scalar kernel's; `tests` compares the two.
+
+use std::arch::x86_64::{
+    __m128, __m128i, _mm_add_epi32, _mm_add_ps, _mm_and_si128, _mm_andnot_si128, _mm_castps_si128,
+    _mm_castsi128_ps, _mm_cmpeq_epi32, _mm_cmplt_epi32, _mm_cvtsi32_si128, _mm_cvtss_f32,
+    _mm_mul_ps, _mm_or_si128, _mm_set1_epi32, _mm_set1_ps, _mm_setr_epi32, _mm_setr_ps,
+    _mm_shuffle_ps, _mm_slli_epi32, _mm_srl_epi32, _mm_srli_epi32, _mm_sub_epi32, _mm_sub_ps,
+    _mm_xor_si128,
+};
+
+/// `x.rotate_left(K)` in each lane (`R` = 32 − `K`).
+#[inline]
+#[target_feature(enable = "sse2")]
+fn rotl<const K: i32, const R: i32>(x: __m128i) -> __m128i {
+    _mm_or_si128(_mm_slli_epi32::<K>(x), _mm_srli_epi32::<R>(x))
+}
+
+/// `hash::bjfinal` in each lane.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn bjfinal(mut a: __m128i, mut b: __m128i, mut c: __m128i) -> __m128i {
+    c = _mm_xor_si128(c, b);
+    c = _mm_sub_epi32(c, rotl::<14, 18>(b));
+    a = _mm_xor_si128(a, c);
+    a = _mm_sub_epi32(a, rotl::<11, 21>(c));
+    b = _mm_xor_si128(b, a);
+    b = _mm_sub_epi32(b, rotl::<25, 7>(a));
+    c = _mm_xor_si128(c, b);
+    c = _mm_sub_epi32(c, rotl::<16, 16>(b));
+    a = _mm_xor_si128(a, c);
+    a = _mm_sub_epi32(a, rotl::<4, 28>(c));
+    b = _mm_xor_si128(b, a);
+    b = _mm_sub_epi32(b, rotl::<14, 18>(a));
+    c = _mm_xor_si128(c, b);
+    _mm_sub_epi32(c, rotl::<24, 8>(b))
+}
+
+/// `mask ? a : b`, lane by lane.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn select(mask: __m128i, a: __m128i, b: __m128i) -> __m128i {
+    _mm_or_si128(_mm_and_si128(mask, a), _mm_andnot_si128(mask, b))
+}
+
+/// `perlin::grad3` of the low four bits of each lane of `h`, offsets `x`, `y`, `z`.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn grad3(h: __m128i, x: __m128i, y: __m128i, z: __m128i) -> __m128 {
+    let h = _mm_and_si128(h, _mm_set1_epi32(15));
+    let u = select(_mm_cmplt_epi32(h, _mm_set1_epi32(8)), x, y);
+    let x_not_z = _mm_or_si128(
+        _mm_cmpeq_epi32(h, _mm_set1_epi32(12)),
+        _mm_cmpeq_epi32(h, _mm_set1_epi32(14)),
+    );
+    let v = select(
+        _mm_cmplt_epi32(h, _mm_set1_epi32(4)),
+        y,
+        select(x_not_z, x, z),
+    );
+    // Bit 0 negates u, bit 1 negates v: a sign flip, as `-v` is.
+    let u = _mm_xor_si128(u, _mm_slli_epi32::<31>(h));
+    let v = _mm_xor_si128(v, _mm_slli_epi32::<31>(_mm_srli_epi32::<1>(h)));
+    _mm_add_ps(_mm_castsi128_ps(u), _mm_castsi128_ps(v))
+}
+
+/// `dual::lerp` in each lane: `a·(1 − t) + b·t`.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn lerp(a: __m128, b: __m128, t: __m128) -> __m128 {
+    _mm_add_ps(
+        _mm_mul_ps(a, _mm_sub_ps(_mm_set1_ps(1.0), t)),
+        _mm_mul_ps(b, t),
+    )
+}
+
+/// The 3D kernel after the cell split: `frac` the offsets in the cell, `fade` their fade
+/// curves, `edges` each axis' two lattice words; the first `N` components, unscaled
+/// (`perlin3` scales them).
+#[target_feature(enable = "sse2")]
+pub(super) fn perlin3<const N: usize>(
+    frac: [f32; 3],
+    fade: [f32; 3],
+    edges: [[u32; 2]; 3],
+) -> [f32; N] {
+    let [fx, fy, fz] = frac;
+    let [u, v, w] = fade;
+    let (gx, gy, gz) = (fx - 1.0, fy - 1.0, fz - 1.0);
+    let [[x0, x1], [y0, y1], [z0, z1]] = edges.map(|e| e.map(|w| w as i32));
+    // Lane k is corner k (low z) or k + 4 (high z): x steps with bit 0, y with bit 1.
+    let s = _mm_set1_epi32(super::hash::seed(3) as i32);
+    let a = _mm_add_epi32(_mm_setr_epi32(x0, x1, x0, x1), s);
+    let b = _mm_add_epi32(_mm_setr_epi32(y0, y0, y1, y1), s);
+    let lo = bjfinal(a, b, _mm_add_epi32(_mm_set1_epi32(z0), s));
+    let hi = bjfinal(a, b, _mm_add_epi32(_mm_set1_epi32(z1), s));
+    let rx = _mm_castps_si128(_mm_setr_ps(fx, gx, fx, gx));
+    let ry = _mm_castps_si128(_mm_setr_ps(fy, fy, gy, gy));
+    let (rz0, rz1) = (
+        _mm_castps_si128(_mm_set1_ps(fz)),
+        _mm_castps_si128(_mm_set1_ps(gz)),
+    );
+    let mut out = [0.0; N];
+    for (c, o) in out.iter_mut().enumerate() {
+        // Byte c of each hash picks component c's gradient.
+        let shift = _mm_cvtsi32_si128(8 * c as i32);
+        let g0 = grad3(_mm_srl_epi32(lo, shift), rx, ry, rz0);
+        let g1 = grad3(_mm_srl_epi32(hi, shift), rx, ry, rz1);
+        // Along z: lanes (0,4) (1,5) (2,6) (3,7).
+        let xy = lerp(g0, g1, _mm_set1_ps(w));
+        // Along x: (xy0, xy1) and (xy2, xy3).
+        let even = _mm_shuffle_ps::<0b00_00_10_00>(xy, xy);
+        let odd = _mm_shuffle_ps::<0b00_00_11_01>(xy, xy);
+        let xx = lerp(even, odd, _mm_set1_ps(u));
+        let (xx0, xx1) = (
+            _mm_cvtss_f32(xx),
+            _mm_cvtss_f32(_mm_shuffle_ps::<0b00_00_00_01>(xx, xx)),
+        );
+        *o = super::dual::lerp(xx0, xx1, v);
+    }
+    out
+}
