@@ -61,13 +61,25 @@ pub fn get3d(f: &[f32], o: F) -> Dual2<Vec3> {
     Dual2::<Vec3>::from_components([getd(f, o, 0), getd(f, o, 1), getd(f, o, 2)])
 }
 
+/// Stores a plain vector, clearing the partials a derivative-carrying destination has.
+#[inline]
 pub fn put3(f: &mut [f32], o: F, v: Vec3) {
-    for k in 0..3 {
-        put_plain(f, o, k, v[k as usize]);
-    }
+    put3d(f, o, Dual2::<Vec3>::constant(v))
 }
 
+/// Stores a vector and, when the destination carries them, its partials: each block whole
+/// when the blocks do not overlap (every vector symbol's), else value by value as `putd`.
+#[inline]
 pub fn put3d(f: &mut [f32], o: F, v: Dual2<Vec3>) {
+    let (i, s) = (o.off as usize, o.dstride as usize);
+    if s == 0 || s >= 3 {
+        f[i..i + 3].copy_from_slice(&v.val.to_array());
+        if s != 0 {
+            f[i + s..i + s + 3].copy_from_slice(&v.dx.to_array());
+            f[i + 2 * s..i + 2 * s + 3].copy_from_slice(&v.dy.to_array());
+        }
+        return;
+    }
     for k in 0..3 {
         putd(f, o, k, v.component(k as usize));
     }
@@ -88,5 +100,38 @@ pub fn get_m(f: &[f32], o: F) -> glam::Mat4 {
 pub fn put_m(f: &mut [f32], o: F, m: glam::Mat4) {
     for (k, v) in m.to_cols_array().iter().enumerate() {
         put_plain(f, o, k as u32, *v);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whole-block stores leave the registers as value-by-value stores do, for every
+    /// derivative stride, overlapping blocks included.
+    #[test]
+    fn put3d_equals_component_stores() {
+        let v = Dual2::new(
+            Vec3::new(1.0, -2.0, 3.5),
+            Vec3::new(-0.0, 0.25, 7.0),
+            Vec3::new(9.0, -1.5, f32::NAN),
+        );
+        for dstride in [0, 1, 2, 3, 4, 9] {
+            for off in [0, 5] {
+                let o = F { off, n: 3, dstride };
+                let (mut a, mut b) = (vec![-1.0f32; 48], vec![-1.0f32; 48]);
+                put3d(&mut a, o, v);
+                for k in 0..3 {
+                    putd(&mut b, o, k, v.component(k as usize));
+                }
+                let bits = |x: &[f32]| x.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a), bits(&b), "{o:?}");
+                put3(&mut a, o, v.val);
+                for k in 0..3 {
+                    put_plain(&mut b, o, k, v.val[k as usize]);
+                }
+                assert_eq!(bits(&a), bits(&b), "{o:?}");
+            }
+        }
     }
 }
