@@ -16,13 +16,13 @@ use super::periodic::Lattice;
 // OSL's empirical range scales, per dimension.
 const SCALE1: f32 = 0.2500;
 const SCALE2: f32 = 0.6616;
-const SCALE3: f32 = 0.9820;
+pub(super) const SCALE3: f32 = 0.9820;
 const SCALE4: f32 = 0.8344;
 
 /// Perlin's quintic `6t^5 - 15t^4 + 10t^3`, in OSL's operation order and with its
 /// constants as `T(c)`.
 #[inline]
-fn fade<T: Scalar>(t: T) -> T {
+pub(super) fn fade<T: Scalar>(t: T) -> T {
     t * t * t * (t * (t * T::constant(6.0) - T::constant(15.0)) + T::constant(10.0))
 }
 
@@ -133,18 +133,17 @@ fn perlin2<T: Scalar, const N: usize>(x: T, y: T, lat: &Lattice) -> [T; N] {
 }
 
 fn perlin3<T: Scalar, const N: usize>(x: T, y: T, z: T, lat: &Lattice) -> [T; N] {
+    #[cfg(target_arch = "x86_64")]
+    if !T::HAS_DERIVS {
+        let p = [x, y, z].map(T::value);
+        // SAFETY: SSE2 is part of every x86-64 target, so the kernel's instructions exist.
+        let r = unsafe { super::perlin_sse2::perlin3::<N>(p[0], p[1], p[2], lat) };
+        return r.map(T::constant);
+    }
     let (xi, fx) = split(x);
     let (yi, fy) = split(y);
     let (zi, fz) = split(z);
     let (u, v, w) = (fade(fx), fade(fy), fade(fz));
-    #[cfg(target_arch = "x86_64")]
-    if !T::HAS_DERIVS {
-        let (frac, fades) = ([fx, fy, fz].map(T::value), [u, v, w].map(T::value));
-        let edges = lat.edges([xi, yi, zi]);
-        // SAFETY: SSE2 is part of every x86-64 target, so the kernel's instructions exist.
-        let r = unsafe { super::perlin_sse2::perlin3::<N>(frac, fades, edges) };
-        return r.map(|c| T::constant(c) * SCALE3);
-    }
     perlin3_lanes(fx, fy, fz, u, v, w, [xi, yi, zi], lat)
 }
 

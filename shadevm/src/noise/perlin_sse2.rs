@@ -6,6 +6,9 @@
 //! multiplies, adds and sign flips, which SSE rounds as the scalar instructions do), so the
 //! bits are the scalar kernel's; `tests` compares the two.
 
+use super::hash::floorfrac;
+use super::periodic::Lattice;
+use super::perlin::{SCALE3, fade};
 use std::arch::x86_64::{
     __m128, __m128i, _mm_add_epi32, _mm_add_ps, _mm_and_si128, _mm_andnot_si128, _mm_castps_si128,
     _mm_castsi128_ps, _mm_cmpeq_epi32, _mm_cmplt_epi32, _mm_cvtsi32_si128, _mm_cvtss_f32,
@@ -79,17 +82,16 @@ fn lerp(a: __m128, b: __m128, t: __m128) -> __m128 {
     )
 }
 
-/// The 3D kernel after the cell split: `frac` the offsets in the cell, `fade` their fade
-/// curves, `edges` each axis' two lattice words; the first `N` components, unscaled
-/// (`perlin3` scales them).
+/// `perlin::perlin3` of plain floats at (`x`, `y`, `z`): the first `N` components. The
+/// coordinates come in registers and the whole kernel is here, so nothing goes through
+/// memory between the caller's stores and this code's loads (a store-forwarding stall).
 #[target_feature(enable = "sse2")]
-pub(super) fn perlin3<const N: usize>(
-    frac: [f32; 3],
-    fade: [f32; 3],
-    edges: [[u32; 2]; 3],
-) -> [f32; N] {
-    let [fx, fy, fz] = frac;
-    let [u, v, w] = fade;
+pub(super) fn perlin3<const N: usize>(x: f32, y: f32, z: f32, lat: &Lattice) -> [f32; N] {
+    let (xi, fx) = floorfrac(x);
+    let (yi, fy) = floorfrac(y);
+    let (zi, fz) = floorfrac(z);
+    let (u, v, w) = (fade(fx), fade(fy), fade(fz));
+    let edges = lat.edges([xi, yi, zi]);
     let (gx, gy, gz) = (fx - 1.0, fy - 1.0, fz - 1.0);
     let [[x0, x1], [y0, y1], [z0, z1]] = edges.map(|e| e.map(|w| w as i32));
     // Lane k is corner k (low z) or k + 4 (high z): x steps with bit 0, y with bit 1.
@@ -120,7 +122,7 @@ pub(super) fn perlin3<const N: usize>(
             _mm_cvtss_f32(xx),
             _mm_cvtss_f32(_mm_shuffle_ps::<0b00_00_00_01>(xx, xx)),
         );
-        *o = super::dual::lerp(xx0, xx1, v);
+        *o = super::dual::lerp(xx0, xx1, v) * SCALE3;
     }
     out
 }

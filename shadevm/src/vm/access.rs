@@ -48,12 +48,12 @@ pub fn put_plain(f: &mut [f32], o: F, k: u32, v: f32) {
     putd(f, o, k, D::constant(v));
 }
 
-#[inline]
+#[inline(always)]
 pub fn get3(f: &[f32], o: F) -> Vec3 {
     Vec3::new(get(f, o, 0), get(f, o, 1), get(f, o, 2))
 }
 
-#[inline]
+#[inline(always)]
 pub fn get3d(f: &[f32], o: F) -> Dual2<Vec3> {
     if o.dstride == 0 {
         return Dual2::<Vec3>::constant(get3(f, o));
@@ -62,14 +62,14 @@ pub fn get3d(f: &[f32], o: F) -> Dual2<Vec3> {
 }
 
 /// Stores a plain vector, clearing the partials a derivative-carrying destination has.
-#[inline]
+#[inline(always)]
 pub fn put3(f: &mut [f32], o: F, v: Vec3) {
     put3d(f, o, Dual2::<Vec3>::constant(v))
 }
 
 /// Stores a vector and, when the destination carries them, its partials: each block whole
 /// when the blocks do not overlap (every vector symbol's), else value by value as `putd`.
-#[inline]
+#[inline(always)]
 pub fn put3d(f: &mut [f32], o: F, v: Dual2<Vec3>) {
     let (i, s) = (o.off as usize, o.dstride as usize);
     if s == 0 || s >= 3 {

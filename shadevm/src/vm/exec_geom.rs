@@ -12,6 +12,7 @@ use crate::noise::Dual2;
 
 type V = Dual2<Vec3>;
 
+#[inline(always)]
 fn dot_d(a: V, b: V) -> D {
     D::new(
         a.val.dot(b.val),
@@ -20,6 +21,7 @@ fn dot_d(a: V, b: V) -> D {
     )
 }
 
+#[inline(always)]
 fn length_d(a: V) -> D {
     let l = a.val.length();
     if l == 0.0 {
@@ -29,6 +31,7 @@ fn length_d(a: V) -> D {
     }
 }
 
+#[inline(always)]
 fn normalize_d(a: V) -> V {
     let l = a.val.length();
     if l == 0.0 {
