@@ -384,7 +384,9 @@ impl ClosureArena {
         self.push(Node::Add { a, b })
     }
 
-    /// The node behind `c`; `None` for NULL or a ref this arena did not make.
+    /// The node behind `c`; `None` for NULL or a ref this arena did not make. Inlined: a
+    /// view returned through memory is stored in parts and reloaded whole, a stall.
+    #[inline(always)]
     pub fn node(&self, c: ClosureRef) -> Option<NodeView<'_>> {
         if c.is_null() {
             return None;

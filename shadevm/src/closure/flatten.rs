@@ -502,6 +502,7 @@ impl ClosureArena {
     /// One step of the iterative walks: a product or a sum pushes its children (a sum's
     /// second first, so that lobes come out in source order); the node is returned for the
     /// caller to handle components.
+    #[inline(always)]
     fn step(
         &self,
         r: ClosureRef,

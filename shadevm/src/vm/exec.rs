@@ -175,6 +175,9 @@ impl ShadingContext {
             | Inst::Area { .. }
             | Inst::CalculateNormal { .. }
             | Inst::SurfaceArea { .. } => self.geometry(g, inst, sg, svc),
+            // The frequent ones to handlers of their own (the others' frame is large).
+            Inst::Noise(op) => self.noise(g, op, svc),
+            Inst::Closure(_) | Inst::ClMul { .. } | Inst::ClAdd { .. } => self.closure(g, inst),
             _ => self.query(g, inst, sg, svc),
         }
     }

@@ -25,56 +25,6 @@ impl ShadingContext {
         svc: &ServicesShim<'_>,
     ) {
         match inst {
-            Inst::Noise(op) => self.noise(g, op, svc),
-            Inst::Closure(op) if op.keywords.is_empty() => {
-                let w = match op.weight {
-                    Some(w) => triple(&self.regs.f, w),
-                    None => Vec3::ONE,
-                };
-                let (regs, strings) = (&self.regs, &self.strings);
-                let args = op
-                    .args
-                    .iter()
-                    .zip(g.registry.decl(op.id).params)
-                    .map(|(v, ty)| closure_arg(regs, strings, g, *v, Some(*ty)));
-                let c = self.arena.component_typed(op.id, w, args);
-                self.regs.c[op.dst as usize] = c;
-            }
-            Inst::Closure(op) => {
-                let w = match op.weight {
-                    Some(w) => triple(&self.regs.f, w),
-                    None => Vec3::ONE,
-                };
-                let decl = g.registry.decl(op.id);
-                let mut args = std::mem::take(&mut self.scratch.args);
-                let mut kws = std::mem::take(&mut self.scratch.keywords);
-                args.clear();
-                kws.clear();
-                for (v, ty) in op.args.iter().zip(decl.params.iter()) {
-                    args.push(closure_arg(&self.regs, &self.strings, g, *v, Some(*ty)));
-                }
-                for (k, v) in op.keywords.iter() {
-                    kws.push((
-                        k.clone(),
-                        closure_arg(&self.regs, &self.strings, g, *v, None),
-                    ));
-                }
-                let c = self.arena.component(op.id, w, &args, &kws);
-                self.regs.c[op.dst as usize] = c;
-                self.scratch.args = args;
-                self.scratch.keywords = kws;
-            }
-            Inst::ClMul { dst, c, w } => {
-                let w = triple(&self.regs.f, *w);
-                let c = self.arena.mul(self.regs.c[*c as usize], w);
-                self.regs.c[*dst as usize] = c;
-            }
-            Inst::ClAdd { dst, a, b } => {
-                let c = self
-                    .arena
-                    .add(self.regs.c[*a as usize], self.regs.c[*b as usize]);
-                self.regs.c[*dst as usize] = c;
-            }
             Inst::Printf(p) => {
                 let fmt = self.string(g, self.regs.s[p.fmt as usize]).to_string();
                 let text = self.format(g, &fmt, &p.args);
@@ -167,6 +117,62 @@ impl ShadingContext {
         }
     }
 
+    /// The closure instructions: components, products and sums.
+    pub(crate) fn closure(&mut self, g: &ShaderGroup, inst: &Inst) {
+        match inst {
+            Inst::Closure(op) if op.keywords.is_empty() => {
+                let w = match op.weight {
+                    Some(w) => triple(&self.regs.f, w),
+                    None => Vec3::ONE,
+                };
+                let (regs, strings) = (&self.regs, &self.strings);
+                let args = op
+                    .args
+                    .iter()
+                    .zip(g.registry.decl(op.id).params)
+                    .map(|(v, ty)| closure_arg(regs, strings, g, *v, Some(*ty)));
+                let c = self.arena.component_typed(op.id, w, args);
+                self.regs.c[op.dst as usize] = c;
+            }
+            Inst::Closure(op) => {
+                let w = match op.weight {
+                    Some(w) => triple(&self.regs.f, w),
+                    None => Vec3::ONE,
+                };
+                let decl = g.registry.decl(op.id);
+                let mut args = std::mem::take(&mut self.scratch.args);
+                let mut kws = std::mem::take(&mut self.scratch.keywords);
+                args.clear();
+                kws.clear();
+                for (v, ty) in op.args.iter().zip(decl.params.iter()) {
+                    args.push(closure_arg(&self.regs, &self.strings, g, *v, Some(*ty)));
+                }
+                for (k, v) in op.keywords.iter() {
+                    kws.push((
+                        k.clone(),
+                        closure_arg(&self.regs, &self.strings, g, *v, None),
+                    ));
+                }
+                let c = self.arena.component(op.id, w, &args, &kws);
+                self.regs.c[op.dst as usize] = c;
+                self.scratch.args = args;
+                self.scratch.keywords = kws;
+            }
+            Inst::ClMul { dst, c, w } => {
+                let w = triple(&self.regs.f, *w);
+                let c = self.arena.mul(self.regs.c[*c as usize], w);
+                self.regs.c[*dst as usize] = c;
+            }
+            Inst::ClAdd { dst, a, b } => {
+                let c = self
+                    .arena
+                    .add(self.regs.c[*a as usize], self.regs.c[*b as usize]);
+                self.regs.c[*dst as usize] = c;
+            }
+            other => unreachable!("{other:?} is not a closure instruction"),
+        }
+    }
+
     /// printf-family formatting: every value flat, closures described as OSL prints them.
     fn format(
         &self,
@@ -213,7 +219,7 @@ impl ShadingContext {
         crate::format::format(fmt, &fa)
     }
 
-    fn noise(&mut self, g: &ShaderGroup, op: &NoiseOp, svc: &ServicesShim<'_>) {
+    pub(crate) fn noise(&mut self, g: &ShaderGroup, op: &NoiseOp, svc: &ServicesShim<'_>) {
         let kind = match op.kind {
             Some(k) => k,
             None => {
