@@ -6,14 +6,15 @@
 //! multiplies, adds and sign flips, which SSE rounds as the scalar instructions do), so the
 //! bits are the scalar kernel's; `tests` compares the two.
 
-use super::hash::floorfrac;
 use super::periodic::Lattice;
-use super::perlin::{SCALE3, fade};
+use super::perlin::SCALE3;
 use std::arch::x86_64::{
-    __m128, __m128i, _mm_add_epi32, _mm_add_ps, _mm_and_si128, _mm_andnot_si128, _mm_castps_si128,
-    _mm_castsi128_ps, _mm_cmpeq_epi32, _mm_cmplt_epi32, _mm_cvtsi32_si128, _mm_cvtss_f32,
-    _mm_mul_ps, _mm_or_si128, _mm_set1_epi32, _mm_set1_ps, _mm_setr_epi32, _mm_setr_ps,
-    _mm_shuffle_ps, _mm_slli_epi32, _mm_srl_epi32, _mm_srli_epi32, _mm_sub_epi32, _mm_sub_ps,
+    __m128, __m128i, _mm_add_epi32, _mm_add_ps, _mm_and_ps, _mm_and_si128, _mm_andnot_ps,
+    _mm_andnot_si128, _mm_castps_si128, _mm_castsi128_ps, _mm_cmpeq_epi32, _mm_cmpge_ps,
+    _mm_cmpgt_ps, _mm_cmplt_epi32, _mm_cmplt_ps, _mm_cvtepi32_ps, _mm_cvtsi32_si128,
+    _mm_cvtsi128_si32, _mm_cvtss_f32, _mm_cvttps_epi32, _mm_mul_ps, _mm_or_ps, _mm_or_si128,
+    _mm_set1_epi32, _mm_set1_ps, _mm_setr_epi32, _mm_setr_ps, _mm_shuffle_epi32, _mm_shuffle_ps,
+    _mm_slli_epi32, _mm_srl_epi32, _mm_srli_epi32, _mm_sub_epi32, _mm_sub_ps, _mm_unpacklo_ps,
     _mm_xor_si128,
 };
 
@@ -82,17 +83,56 @@ fn lerp(a: __m128, b: __m128, t: __m128) -> __m128 {
     )
 }
 
+/// `hash::floorfrac` of each lane: the cells and the offsets in them.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn floorfrac(x: __m128) -> (__m128i, __m128) {
+    let sign = _mm_set1_ps(-0.0);
+    // `hash::floor`: truncate, step down where that rounded up, keep the argument's sign;
+    // magnitudes of 2^23 and more (integers already) and NaN stay as they are.
+    let small = _mm_cmplt_ps(_mm_andnot_ps(sign, x), _mm_set1_ps(8_388_608.0));
+    let t = _mm_cvtepi32_ps(_mm_cvttps_epi32(x));
+    let t = _mm_sub_ps(t, _mm_and_ps(_mm_cmpgt_ps(t, x), _mm_set1_ps(1.0)));
+    let t = _mm_or_ps(_mm_andnot_ps(sign, t), _mm_and_ps(sign, x));
+    let f = _mm_or_ps(_mm_and_ps(small, t), _mm_andnot_ps(small, x));
+    // Outside the i32 range (and NaN) the cell is i32::MIN, which is what the conversion
+    // gives there, and the offset 0.
+    let in_range = _mm_and_ps(
+        _mm_cmpge_ps(f, _mm_set1_ps(-2_147_483_648.0)),
+        _mm_cmplt_ps(f, _mm_set1_ps(2_147_483_648.0)),
+    );
+    (_mm_cvttps_epi32(f), _mm_and_ps(in_range, _mm_sub_ps(x, f)))
+}
+
+/// `perlin::fade` in each lane, in its operation order.
+#[inline]
+#[target_feature(enable = "sse2")]
+fn fade(t: __m128) -> __m128 {
+    let t3 = _mm_mul_ps(_mm_mul_ps(t, t), t);
+    let six = _mm_mul_ps(t, _mm_set1_ps(6.0));
+    let inner = _mm_add_ps(
+        _mm_mul_ps(t, _mm_sub_ps(six, _mm_set1_ps(15.0))),
+        _mm_set1_ps(10.0),
+    );
+    _mm_mul_ps(t3, inner)
+}
+
 /// `perlin::perlin3` of plain floats at (`x`, `y`, `z`): the first `N` components. The
 /// coordinates come in registers and the whole kernel is here, so nothing goes through
 /// memory between the caller's stores and this code's loads (a store-forwarding stall).
 #[target_feature(enable = "sse2")]
 pub(super) fn perlin3<const N: usize>(x: f32, y: f32, z: f32, lat: &Lattice) -> [f32; N] {
-    let (xi, fx) = floorfrac(x);
-    let (yi, fy) = floorfrac(y);
-    let (zi, fz) = floorfrac(z);
-    let (u, v, w) = (fade(fx), fade(fy), fade(fz));
-    let edges = lat.edges([xi, yi, zi]);
-    let (gx, gy, gz) = (fx - 1.0, fy - 1.0, fz - 1.0);
+    // Lanes x, y, z: the split and the fade curves of the three axes at once.
+    let (cell, frac) = floorfrac(_mm_setr_ps(x, y, z, 0.0));
+    let fades = fade(frac);
+    // The offsets from the far corners.
+    let far = _mm_sub_ps(frac, _mm_set1_ps(1.0));
+    let cell = [
+        _mm_cvtsi128_si32(cell),
+        _mm_cvtsi128_si32(_mm_shuffle_epi32::<0b01_01_01_01>(cell)),
+        _mm_cvtsi128_si32(_mm_shuffle_epi32::<0b10_10_10_10>(cell)),
+    ];
+    let edges = lat.edges(cell);
     let [[x0, x1], [y0, y1], [z0, z1]] = edges.map(|e| e.map(|w| w as i32));
     // Lane k is corner k (low z) or k + 4 (high z): x steps with bit 0, y with bit 1.
     let s = _mm_set1_epi32(super::hash::seed(3) as i32);
@@ -100,12 +140,19 @@ pub(super) fn perlin3<const N: usize>(x: f32, y: f32, z: f32, lat: &Lattice) -> 
     let b = _mm_add_epi32(_mm_setr_epi32(y0, y0, y1, y1), s);
     let lo = bjfinal(a, b, _mm_add_epi32(_mm_set1_epi32(z0), s));
     let hi = bjfinal(a, b, _mm_add_epi32(_mm_set1_epi32(z1), s));
-    let rx = _mm_castps_si128(_mm_setr_ps(fx, gx, fx, gx));
-    let ry = _mm_castps_si128(_mm_setr_ps(fy, fy, gy, gy));
+    // fx gx fy gy, then the offsets of each corner's lane.
+    let xy = _mm_unpacklo_ps(frac, far);
+    let rx = _mm_castps_si128(_mm_shuffle_ps::<0b01_00_01_00>(xy, xy));
+    let ry = _mm_castps_si128(_mm_shuffle_ps::<0b11_11_10_10>(xy, xy));
     let (rz0, rz1) = (
-        _mm_castps_si128(_mm_set1_ps(fz)),
-        _mm_castps_si128(_mm_set1_ps(gz)),
+        _mm_castps_si128(_mm_shuffle_ps::<0b10_10_10_10>(frac, frac)),
+        _mm_castps_si128(_mm_shuffle_ps::<0b10_10_10_10>(far, far)),
     );
+    let (u, w) = (
+        _mm_shuffle_ps::<0b00_00_00_00>(fades, fades),
+        _mm_shuffle_ps::<0b10_10_10_10>(fades, fades),
+    );
+    let v = _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(fades, fades));
     let mut out = [0.0; N];
     for (c, o) in out.iter_mut().enumerate() {
         // Byte c of each hash picks component c's gradient.
@@ -113,11 +160,11 @@ pub(super) fn perlin3<const N: usize>(x: f32, y: f32, z: f32, lat: &Lattice) -> 
         let g0 = grad3(_mm_srl_epi32(lo, shift), rx, ry, rz0);
         let g1 = grad3(_mm_srl_epi32(hi, shift), rx, ry, rz1);
         // Along z: lanes (0,4) (1,5) (2,6) (3,7).
-        let xy = lerp(g0, g1, _mm_set1_ps(w));
+        let xy = lerp(g0, g1, w);
         // Along x: (xy0, xy1) and (xy2, xy3).
         let even = _mm_shuffle_ps::<0b00_00_10_00>(xy, xy);
         let odd = _mm_shuffle_ps::<0b00_00_11_01>(xy, xy);
-        let xx = lerp(even, odd, _mm_set1_ps(u));
+        let xx = lerp(even, odd, u);
         let (xx0, xx1) = (
             _mm_cvtss_f32(xx),
             _mm_cvtss_f32(_mm_shuffle_ps::<0b00_00_00_01>(xx, xx)),
