@@ -22,14 +22,20 @@ impl Lowerer<'_> {
                 self.arity(pc, 3)?;
                 let (d, s, i) = (self.slot(a[0]), self.slot(a[1]), self.slot(a[2]));
                 let dst = self.as_float_dst(pc, d)?;
-                self.emit(Inst::GetF {
-                    dst,
-                    src: s.f(),
-                    comps: 1,
-                    len: s.total(),
-                    idx: i.off,
-                    op,
-                });
+                match self.known_index(a[2], s.total()) {
+                    Some(k) => self.emit(Inst::CopyF {
+                        dst,
+                        src: s.f().comp(k),
+                    }),
+                    None => self.emit(Inst::GetF {
+                        dst,
+                        src: s.f(),
+                        comps: 1,
+                        len: s.total(),
+                        idx: i.off,
+                        op,
+                    }),
+                }
                 self.finish_float_dst(d, dst);
                 Ok(())
             }
@@ -37,14 +43,20 @@ impl Lowerer<'_> {
                 self.arity(pc, 3)?;
                 let (d, i, v) = (self.slot(a[0]), self.slot(a[1]), self.slot(a[2]));
                 let src = self.fl(pc, v)?;
-                self.emit(Inst::SetF {
-                    dst: d.f(),
-                    src,
-                    comps: 1,
-                    len: d.total(),
-                    idx: i.off,
-                    op,
-                });
+                match self.known_index(a[1], d.total()) {
+                    Some(k) => self.emit(Inst::CopyF {
+                        dst: d.f().comp(k),
+                        src,
+                    }),
+                    None => self.emit(Inst::SetF {
+                        dst: d.f(),
+                        src,
+                        comps: 1,
+                        len: d.total(),
+                        idx: i.off,
+                        op,
+                    }),
+                }
                 Ok(())
             }
             Mxcompref | Mxcompassign => {
@@ -98,12 +110,14 @@ impl Lowerer<'_> {
             Aref => {
                 self.arity(pc, 3)?;
                 let (d, s, i) = (self.slot(a[0]), self.slot(a[1]), self.slot(a[2]));
-                self.array_get(pc, d, s, i.off, op)
+                let known = self.known_index(a[2], s.len);
+                self.array_get(pc, d, s, i.off, known, op)
             }
             Aassign => {
                 self.arity(pc, 3)?;
                 let (d, i, v) = (self.slot(a[0]), self.slot(a[1]), self.slot(a[2]));
-                self.array_set(pc, d, i.off, v, op)
+                let known = self.known_index(a[1], d.len);
+                self.array_set(pc, d, i.off, known, v, op)
             }
             Arraylength => {
                 self.arity(pc, 2)?;
@@ -292,6 +306,7 @@ impl Lowerer<'_> {
         d: Slot,
         s: Slot,
         idx: u32,
+        known: Option<u32>,
         op: u32,
     ) -> Result<(), GroupError> {
         // The array is `arr`; a Set overrides `src` with the value's register.
@@ -304,6 +319,47 @@ impl Lowerer<'_> {
             idx,
             op,
         };
+        // Element `k` of an index known at build time: a copy.
+        if let Some(k) = known {
+            let (n, from) = (s.comps, s.off + k * s.comps);
+            match (s.class, d.class) {
+                (Class::Float, Class::Float) if d.total() == s.comps => {
+                    let f = s.f();
+                    let src = super::layout::F {
+                        off: f.off + k * s.comps,
+                        n: s.comps,
+                        dstride: f.dstride,
+                    };
+                    self.emit(Inst::CopyF { dst: d.f(), src });
+                    return Ok(());
+                }
+                (Class::Int, Class::Int) => {
+                    self.emit(Inst::CopyI {
+                        dst: d.off,
+                        src: from,
+                        n,
+                    });
+                    return Ok(());
+                }
+                (Class::Str, Class::Str) => {
+                    self.emit(Inst::CopyS {
+                        dst: d.off,
+                        src: from,
+                        n,
+                    });
+                    return Ok(());
+                }
+                (Class::Closure, Class::Closure) => {
+                    self.emit(Inst::CopyC {
+                        dst: d.off,
+                        src: from,
+                        n,
+                    });
+                    return Ok(());
+                }
+                _ => {}
+            }
+        }
         match (s.class, d.class) {
             (Class::Float, Class::Float) => self.emit(Inst::GetF {
                 dst: d.f(),
@@ -333,6 +389,7 @@ impl Lowerer<'_> {
         pc: u32,
         d: Slot,
         idx: u32,
+        known: Option<u32>,
         v: Slot,
         op: u32,
     ) -> Result<(), GroupError> {
@@ -346,6 +403,32 @@ impl Lowerer<'_> {
             idx,
             op,
         };
+        // Element `k` of an index known at build time: a copy.
+        if let Some(k) = known {
+            let (n, to) = (d.comps, d.off + k * d.comps);
+            let copy = match (d.class, v.class) {
+                (Class::Int, Class::Int) => Some(Inst::CopyI {
+                    dst: to,
+                    src: v.off,
+                    n,
+                }),
+                (Class::Str, Class::Str) => Some(Inst::CopyS {
+                    dst: to,
+                    src: v.off,
+                    n,
+                }),
+                (Class::Closure, Class::Closure) => Some(Inst::CopyC {
+                    dst: to,
+                    src: v.off,
+                    n,
+                }),
+                _ => None,
+            };
+            if let Some(c) = copy {
+                self.emit(c);
+                return Ok(());
+            }
+        }
         match (d.class, v.class) {
             (Class::Float, Class::Float | Class::Int) => {
                 let mut src = self.fl(pc, v)?;
@@ -353,6 +436,16 @@ impl Lowerer<'_> {
                     let t = self.tmp_f(d.comps, src.has_derivs());
                     self.emit(Inst::CopyF { dst: t, src });
                     src = t;
+                }
+                if let Some(k) = known {
+                    let f = d.f();
+                    let dst = super::layout::F {
+                        off: f.off + k * d.comps,
+                        n: d.comps,
+                        dstride: f.dstride,
+                    };
+                    self.emit(Inst::CopyF { dst, src });
+                    return Ok(());
                 }
                 self.emit(Inst::SetF {
                     dst: d.f(),
@@ -498,5 +591,65 @@ impl Lowerer<'_> {
             _ => return Err(self.err(pc, "unrecognised matrix constructor")),
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::closure::ClosureRegistry;
+    use crate::vm::{AttrDest, ShaderGlobals, ShaderGroup, ShadingContext, Value};
+
+    struct St(f32, f32);
+
+    impl crate::vm::Services for St {
+        fn get_attribute(
+            &self,
+            _: &ShaderGlobals,
+            _: Option<&str>,
+            name: &str,
+            _: Option<usize>,
+            dest: AttrDest<'_>,
+        ) -> bool {
+            match dest {
+                AttrDest::Float { value, .. } if name == "st" && value.len() == 2 => {
+                    value.copy_from_slice(&[self.0, self.1]);
+                    true
+                }
+                _ => false,
+            }
+        }
+    }
+
+    /// Element accesses at indices known when the group is built (`st[0]`, `uvw[1]`) are
+    /// copies, and shade as the accesses did.
+    #[test]
+    fn known_indices_are_copies() {
+        use super::Inst;
+        let g = ShaderGroup::single(
+            crate::library::get("checker").expect("a library shader"),
+            vec![],
+            ClosureRegistry::standard(),
+        )
+        .expect("the shader builds");
+        assert!(
+            !g.code.iter().any(|i| matches!(
+                i,
+                Inst::GetF { .. } | Inst::SetF { .. } | Inst::Get(_) | Inst::Set(_)
+            )),
+            "{:?}",
+            g.code
+        );
+        let mut ctx = ShadingContext::new();
+        for (s, t) in [(0.05, 0.05), (0.2, 0.05), (0.2, 0.3), (0.95, 0.6)] {
+            ctx.execute(&g, &ShaderGlobals::default(), &St(s, t));
+            let cell = ((s * 8.0f32).floor() + (t * 8.0f32).floor()) % 2.0;
+            // color1 = 1, color2 = 0.
+            let want = 1.0 - cell.abs();
+            assert_eq!(ctx.value(&g, 0, "Cout"), Some(Value::Float(vec![want; 3])));
+            assert_eq!(
+                ctx.value(&g, 0, "Fout"),
+                Some(Value::Float(vec![cell.abs()]))
+            );
+        }
     }
 }

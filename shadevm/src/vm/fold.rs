@@ -43,6 +43,18 @@ impl Lowerer<'_> {
         }
     }
 
+    /// The value of index `i` when it is an int known at build time and within `0..len`:
+    /// an element access through it is then a copy (out of range, the access stays, to
+    /// report and clamp when it runs).
+    pub fn known_index(&self, i: SymbolId, len: u32) -> Option<u32> {
+        let s = self.slot(i);
+        if s.class != Class::Int || !self.is_known(i) {
+            return None;
+        }
+        let v = self.regs.i[s.off as usize];
+        (v >= 0 && (v as u32) < len).then_some(v as u32)
+    }
+
     /// Whether the storage `s` holds a value known at build time: every symbol it belongs
     /// to is (and there is one).
     pub fn is_known_slot(&self, s: Slot) -> bool {
