@@ -150,6 +150,11 @@ impl Filter {
         self.width * 0.5
     }
 
+    /// Box, zmin and zmax: a sample counts, at weight 1, in the one pixel it lies in.
+    pub fn is_one_pixel(&self) -> bool {
+        self.kind.fixed_width()
+    }
+
     /// Extremum filters keep a per-pixel min or max instead of a weighted sum.
     pub fn is_extremum(&self) -> bool {
         matches!(self.kind, FilterKind::ZMin | FilterKind::ZMax)
@@ -182,8 +187,12 @@ impl Filter {
             FilterKind::CatmullRom => mitchell_netravali(2.0 * d.abs() / r, 0.0, 0.5),
             FilterKind::Mitchell => mitchell_netravali(2.0 * d.abs() / r, 1.0 / 3.0, 1.0 / 3.0),
             FilterKind::BlackmanHarris => {
-                let t = std::f64::consts::TAU * (d + r) / (2.0 * r);
-                0.35875 - 0.48829 * t.cos() + 0.14128 * (2.0 * t).cos() - 0.01168 * (3.0 * t).cos()
+                // cos 2t and cos 3t from cos t (Chebyshev): one cosine per weight, not
+                // three — a third of a splat's cost with this default filter.
+                let c = (std::f64::consts::TAU * (d + r) / (2.0 * r)).cos();
+                let c2 = 2.0 * c * c - 1.0;
+                let c3 = (4.0 * c * c - 3.0) * c;
+                0.35875 - 0.48829 * c + 0.14128 * c2 - 0.01168 * c3
             }
             FilterKind::Sinc => sinc(d) * sinc(d / r),
             FilterKind::Bessel => jinc(d) * jinc(d * JINC_ZERO / r),
@@ -296,5 +305,27 @@ mod tests {
         assert!((f.weight_1d(0.0) - 1.0).abs() < 1e-12);
         assert!(f.weight_1d(1.0).abs() < 1e-12);
         assert!(f.weight_1d(1.5) < 0.0);
+    }
+
+    #[test]
+    fn blackman_harris_is_the_four_term_window() {
+        // The textbook form, three cosines, against the one-cosine evaluation.
+        for width in [1.5, 3.0, 6.0] {
+            let f = Filter::new(FilterKind::BlackmanHarris, width);
+            let r = f.radius();
+            for k in 0..=1000 {
+                let d = -r + 2.0 * r * k as f64 / 1000.0;
+                let t = std::f64::consts::TAU * (d + r) / (2.0 * r);
+                let want = if d.abs() >= r {
+                    0.0
+                } else {
+                    0.35875 - 0.48829 * t.cos() + 0.14128 * (2.0 * t).cos()
+                        - 0.01168 * (3.0 * t).cos()
+                };
+                assert!((f.weight_1d(d) - want).abs() < 1e-15, "{width} {d}");
+            }
+            // Peak 1 at the centre.
+            assert!((f.weight_1d(0.0) - 1.0).abs() < 1e-15);
+        }
     }
 }

@@ -79,18 +79,6 @@ impl TileFilm {
         }
         let spec = l.spec;
         let filter = spec.filter;
-        let r = filter.radius();
-        // Pixel p's centre is p + ½; candidates have |raster − p − ½| < r (half-open
-        // for the one-pixel filters), clipped to the tile.
-        let lo = |s: f64| ((s - 0.5 - r).floor() as i64).max(i32::MIN as i64);
-        let hi = |s: f64| ((s - 0.5 + r).ceil() as i64).min(i32::MAX as i64);
-        let x0 = lo(raster.x).max(rect.x0 as i64);
-        let x1 = hi(raster.x).min(rect.x1 as i64 - 1);
-        let y0 = lo(raster.y).max(rect.y0 as i64);
-        let y1 = hi(raster.y).min(rect.y1 as i64 - 1);
-        if x0 > x1 || y0 > y1 {
-            return;
-        }
         let mut v = [0.0 as Accum; 16];
         let channels = spec.channels.min(v.len());
         for (c, slot) in v.iter_mut().enumerate().take(channels) {
@@ -103,6 +91,35 @@ impl TileFilm {
         }
         let s = stride(&spec);
         let width = rect.width() as usize;
+        let inside = |x: i64, y: i64| {
+            (rect.x0 as i64..rect.x1 as i64).contains(&x)
+                && (rect.y0 as i64..rect.y1 as i64).contains(&y)
+        };
+        let at = |x: i64, y: i64| {
+            ((y - rect.y0 as i64) as usize * width + (x - rect.x0 as i64) as usize) * s
+        };
+        if filter.is_one_pixel() {
+            // The one pixel whose half-open box holds the sample, at weight 1: what the
+            // loop below finds, without testing the neighbours it would reject.
+            let (x, y) = (box_pixel(raster.x), box_pixel(raster.y));
+            if inside(x, y) {
+                let base = at(x, y);
+                accumulate(&spec, &mut l.data[base..base + s], &v[..channels], 1.0);
+            }
+            return;
+        }
+        // Pixel p's centre is p + ½; candidates have |raster − p − ½| < r, clipped to the
+        // tile.
+        let r = filter.radius();
+        let lo = |s: f64| (floor(s - 0.5 - r) as i64).max(i32::MIN as i64);
+        let hi = |s: f64| (-floor(-(s - 0.5 + r)) as i64).min(i32::MAX as i64);
+        let x0 = lo(raster.x).max(rect.x0 as i64);
+        let x1 = hi(raster.x).min(rect.x1 as i64 - 1);
+        let y0 = lo(raster.y).max(rect.y0 as i64);
+        let y1 = hi(raster.y).min(rect.y1 as i64 - 1);
+        if x0 > x1 || y0 > y1 {
+            return;
+        }
         // Separable weights per column, computed once per sample rather than per pixel;
         // the footprint is at most 2·MAX_FILTER_WIDTH/2 + 2 columns wide.
         let mut wx = [0.0f64; FOOTPRINT];
@@ -122,7 +139,6 @@ impl TileFilm {
             if wy == 0.0 {
                 continue;
             }
-            let row = (py - rect.y0 as i64) as usize * width;
             for (i, &wxi) in wx.iter().enumerate().take(columns) {
                 let px = x0 + i as i64;
                 let w = if filter.is_separable() {
@@ -133,7 +149,7 @@ impl TileFilm {
                 if w == 0.0 {
                     continue;
                 }
-                let base = (row + (px - rect.x0 as i64) as usize) * s;
+                let base = at(px, py);
                 accumulate(&spec, &mut l.data[base..base + s], &v[..channels], w);
             }
         }
@@ -145,6 +161,33 @@ impl TileFilm {
             Some(l) => resolve_pixels(&l.spec, &l.data),
             None => Vec::new(),
         }
+    }
+}
+
+/// `x.floor()` for the finite values a splat sees, inline: without SSE4.1 in the baseline
+/// target, `f64::floor` is a call into a software routine, twice per sample and axis.
+#[inline]
+fn floor(x: f64) -> f64 {
+    // Beyond 2^52 every f64 is an integer; `as` saturates, and the caller clamps.
+    if x.abs() >= 4_503_599_627_370_496.0 {
+        return x;
+    }
+    let t = x as i64 as f64;
+    if t > x { t - 1.0 } else { t }
+}
+
+/// The pixel whose half-open box filter `[p, p + 1)` (offsets `[−½, ½)` from its centre,
+/// as `Filter::weight_1d` tests them, rounding included) holds coordinate `x`.
+#[inline]
+fn box_pixel(x: f64) -> i64 {
+    let p = floor(x) as i64;
+    let d = x - (p as f64 + 0.5);
+    if d >= 0.5 {
+        p + 1
+    } else if d < -0.5 {
+        p - 1
+    } else {
+        p
     }
 }
 
@@ -232,4 +275,55 @@ pub(super) fn resolve_pixels(spec: &LayerSpec, data: &[Accum]) -> Vec<f32> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::film::filter::Filter;
+
+    fn values() -> Vec<f64> {
+        let mut xs = vec![0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 1e-300, -1e-300, 2.5, -2.5];
+        xs.extend([
+            4_503_599_627_370_496.0,
+            -4_503_599_627_370_495.5,
+            1e300,
+            -1e300,
+        ]);
+        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        for _ in 0..20_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let x = (s >> 11) as f64 / (1u64 << 53) as f64 * 200.0 - 100.0;
+            // Exact pixel edges and centres, and their neighbours, as often as others.
+            let r = x.round();
+            xs.extend([
+                x,
+                r,
+                r + 0.5,
+                r.next_up(),
+                r.next_down(),
+                (r + 0.5).next_down(),
+            ]);
+        }
+        xs
+    }
+
+    #[test]
+    fn floor_is_f64_floor() {
+        for x in values() {
+            assert_eq!(floor(x), x.floor(), "{x}");
+        }
+    }
+
+    #[test]
+    fn the_box_pixel_is_the_one_the_box_weight_accepts() {
+        let f = Filter::new(FilterKind::Box, 1.0);
+        for x in values().into_iter().filter(|x| x.abs() < 1e6) {
+            let p = box_pixel(x);
+            let w = |p: i64| f.weight_1d(x - (p as f64 + 0.5));
+            assert_eq!((w(p - 1), w(p), w(p + 1)), (0.0, 1.0, 0.0), "{x}");
+        }
+    }
 }
