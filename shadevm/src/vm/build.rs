@@ -533,6 +533,11 @@ impl<'a> Builder<'a> {
         for inst in code.iter_mut().chain(conns.iter_mut().map(|c| &mut c.copy)) {
             *inst = inst.clone().specialised();
         }
+        for l in &layers {
+            let layer = &mut code[l.code.start as usize..l.code.end as usize];
+            super::inst::fuse_branches(layer);
+            super::inst::relative_jumps(layer, l.code.start);
+        }
         let eager = (0..n as u32 - 1)
             .filter(|l| !conns.iter().any(|c| c.src_layer == *l))
             .collect();

@@ -109,8 +109,8 @@ impl ShadingContext {
         }
         self.ran[layer] = true;
         let range = g.layers[layer].code.clone();
-        // The layer's instructions; `pc` counts from its start (jump targets from the
-        // group's), so one bounds check ends the layer and guards the fetch.
+        // The layer's instructions; `pc` counts from its start, as jump targets do, so one
+        // bounds check ends the layer and guards the fetch.
         let code = &g.code[range.start as usize..range.end as usize];
         let mut pc = 0usize;
         while let Some(inst) = code.get(pc) {
@@ -118,10 +118,42 @@ impl ShadingContext {
             // One match for every instruction: the pure ones inline, then control flow, then
             // the handlers of the others.
             super::exec_pure::pure_match!(&mut self.regs, inst, other => match other {
-                Inst::Jump(t) => pc = (*t - range.start) as usize,
+                Inst::Jump(t) => pc = *t as usize,
                 Inst::JumpIfZero { cond, target } => {
                     if self.regs.i[*cond as usize] == 0 {
-                        pc = (*target - range.start) as usize;
+                        pc = *target as usize;
+                    }
+                }
+                Inst::BranchCmpI {
+                    op,
+                    dst,
+                    a,
+                    b,
+                    target,
+                } => {
+                    let r = &mut self.regs.i;
+                    let v = cmp(*op, r[*a as usize], r[*b as usize]);
+                    r[*dst as usize] = v as i32;
+                    if v {
+                        pc += 1;
+                    } else {
+                        pc = *target as usize;
+                    }
+                }
+                Inst::BranchCmpF1 {
+                    op,
+                    dst,
+                    a,
+                    b,
+                    target,
+                } => {
+                    let f = &self.regs.f;
+                    let v = cmp(*op, f[*a as usize], f[*b as usize]);
+                    self.regs.i[*dst as usize] = v as i32;
+                    if v {
+                        pc += 1;
+                    } else {
+                        pc = *target as usize;
                     }
                 }
                 Inst::Exit => return,
@@ -391,6 +423,59 @@ pub(crate) fn copy_f(f: &mut [f32], dst: F, src: F) {
         for k in 0..dst.n {
             let v = getd(f, src, k);
             putd(f, dst, k, v);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closure::ClosureRegistry;
+    use crate::vm::{NoServices, ParamValue, Value};
+
+    /// A group whose compares and branches run fused shades as the same code with the
+    /// compare and the `JumpIfZero` run one after the other.
+    #[test]
+    fn fused_branches_run_as_the_pairs_they_replace() {
+        for octaves in [0, 1, 3, 5] {
+            let fused = ShaderGroup::single(
+                crate::library::get("fbm").expect("a library shader"),
+                vec![("octaves".into(), ParamValue::Int(vec![octaves]))],
+                ClosureRegistry::standard(),
+            )
+            .expect("fbm builds");
+            let mut plain = fused.clone();
+            let mut n = 0;
+            for inst in &mut plain.code {
+                *inst = match *inst {
+                    Inst::BranchCmpI { op, dst, a, b, .. } => Inst::CmpI { op, dst, a, b },
+                    Inst::BranchCmpF1 { op, dst, a, b, .. } => Inst::CmpF1 { op, dst, a, b },
+                    _ => continue,
+                };
+                n += 1;
+            }
+            assert!(n >= 2, "the loop's and the if's conditions are fused");
+            let mut ctx = ShadingContext::new();
+            for k in 0..50 {
+                let sg = ShaderGlobals {
+                    p: crate::noise::Dual2::<glam::Vec3>::constant(glam::Vec3::new(
+                        k as f32 * 0.37 - 3.0,
+                        k as f32 * 0.11,
+                        -(k as f32) * 0.05,
+                    )),
+                    ..ShaderGlobals::default()
+                };
+                let mut out = |g: &ShaderGroup| {
+                    ctx.execute(g, &sg, &NoServices);
+                    let bits = |v: Option<Value>| match v {
+                        Some(Value::Float(f)) => f.iter().map(|x| x.to_bits()).collect(),
+                        other => panic!("{other:?}"),
+                    };
+                    let b: Vec<u32> = bits(ctx.value(g, 0, "Fout"));
+                    (b, bits(ctx.value(g, 0, "Cout")))
+                };
+                assert_eq!(out(&fused), out(&plain), "octaves {octaves}, point {k}");
+            }
         }
     }
 }

@@ -20,6 +20,7 @@ pub(crate) fn is_pure(inst: &Inst) -> bool {
             | Inst::IntToFloat { .. }
             | Inst::FloatToInt { .. }
             | Inst::CmpF { .. }
+            | Inst::CmpF1 { .. }
             | Inst::CmpI { .. }
             | Inst::CopyF { .. }
             | Inst::CopyF1 { .. }
@@ -175,6 +176,10 @@ macro_rules! pure_match {
                     Cmp::Neq => (0..n).any(|k| get(f, *a, k) != get(f, *b, k)),
                     _ => (0..n).all(|k| cmp(*op, get(f, *a, k), get(f, *b, k))),
                 };
+                r.i[*dst as usize] = v as i32;
+            }
+            Inst::CmpF1 { op, dst, a, b } => {
+                let v = cmp(*op, r.f[*a as usize], r.f[*b as usize]);
                 r.i[*dst as usize] = v as i32;
             }
             Inst::CmpI { op, dst, a, b } => {
@@ -377,6 +382,51 @@ mod tests {
             assert!(pure(&mut a, &general) && pure(&mut b, &special));
             let bits = |r: &Regs| r.f.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&a), bits(&b), "{general:?} as {special:?}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod cmp_tests {
+    use super::*;
+    use crate::vm::inst::Cmp;
+    use crate::vm::layout::F;
+
+    /// One-value float compares give the general form's ints, NaN and signed zeros included.
+    #[test]
+    fn cmpf1_equals_cmpf() {
+        let vals = [0.0f32, -0.0, 1.0, -2.5, f32::NAN, f32::INFINITY, 1.0];
+        let image = Regs {
+            f: vals.iter().chain(vals.iter()).copied().collect(),
+            i: vec![7; 4],
+            ..Regs::default()
+        };
+        let ops = [Cmp::Eq, Cmp::Neq, Cmp::Lt, Cmp::Le, Cmp::Gt, Cmp::Ge];
+        for op in ops {
+            for a in 0..vals.len() as u32 {
+                for b in 0..vals.len() as u32 {
+                    // `a` with partials after it (dstride 7), as a global's value would be.
+                    let general = Inst::CmpF {
+                        op,
+                        dst: 1,
+                        a: F {
+                            off: a,
+                            n: 1,
+                            dstride: 7,
+                        },
+                        b: F {
+                            off: b,
+                            n: 1,
+                            dstride: 0,
+                        },
+                    };
+                    let special = general.clone().specialised();
+                    assert!(matches!(special, Inst::CmpF1 { .. }), "{special:?}");
+                    let (mut x, mut y) = (image.clone(), image.clone());
+                    assert!(pure(&mut x, &general) && pure(&mut y, &special));
+                    assert_eq!(x.i, y.i, "{general:?}");
+                }
+            }
         }
     }
 }

@@ -352,6 +352,33 @@ pub enum Inst {
         a: F,
         b: F,
     },
+    /// [`CmpF`](Inst::CmpF) of one value each: operands are float registers (partials are
+    /// not compared).
+    CmpF1 {
+        op: Cmp,
+        dst: u32,
+        a: u32,
+        b: u32,
+    },
+    /// [`CmpI`](Inst::CmpI) whose result the next instruction, a `JumpIfZero` on `dst`,
+    /// tests ([`fuse_branches`]): writes `dst` as the compare does, then jumps to `target`
+    /// when it is 0, else past that `JumpIfZero` (which stays, for jumps that land on it).
+    BranchCmpI {
+        op: Cmp,
+        dst: u32,
+        a: u32,
+        b: u32,
+        target: u32,
+    },
+    /// [`CmpF1`](Inst::CmpF1) fused with the `JumpIfZero` after it, as
+    /// [`BranchCmpI`](Inst::BranchCmpI).
+    BranchCmpF1 {
+        op: Cmp,
+        dst: u32,
+        a: u32,
+        b: u32,
+        target: u32,
+    },
     CmpI {
         op: Cmp,
         dst: u32,
@@ -641,7 +668,57 @@ impl Inst {
                 dst: dst.off,
                 src: v3(src),
             },
+            Inst::CmpF { op, dst, a, b } if a.n == 1 && b.n == 1 => Inst::CmpF1 {
+                op,
+                dst,
+                a: a.off,
+                b: b.off,
+            },
             other => other,
         }
+    }
+}
+
+/// Makes the jump targets of one layer's instructions (group indices until now) relative
+/// to the layer's first instruction, `start`: the interpreter walks a layer's slice.
+pub(crate) fn relative_jumps(code: &mut [Inst], start: u32) {
+    for inst in code {
+        match inst {
+            Inst::Jump(t)
+            | Inst::JumpIfZero { target: t, .. }
+            | Inst::BranchCmpI { target: t, .. }
+            | Inst::BranchCmpF1 { target: t, .. } => *t -= start,
+            _ => {}
+        }
+    }
+}
+
+/// Fuses each one-value compare with the `JumpIfZero` on its result that follows it (a
+/// loop's or an `if`'s condition) into one instruction, so the pair costs one dispatch.
+/// Every instruction keeps its index: the `JumpIfZero` stays in place for jumps that land
+/// on it, and the fused compare jumps past it. `code` is one layer's instructions.
+pub(crate) fn fuse_branches(code: &mut [Inst]) {
+    for i in 1..code.len() {
+        let Inst::JumpIfZero { cond, target } = code[i] else {
+            continue;
+        };
+        let fused = match code[i - 1] {
+            Inst::CmpI { op, dst, a, b } if dst == cond => Inst::BranchCmpI {
+                op,
+                dst,
+                a,
+                b,
+                target,
+            },
+            Inst::CmpF1 { op, dst, a, b } if dst == cond => Inst::BranchCmpF1 {
+                op,
+                dst,
+                a,
+                b,
+                target,
+            },
+            _ => continue,
+        };
+        code[i - 1] = fused;
     }
 }
