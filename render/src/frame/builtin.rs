@@ -37,6 +37,15 @@ impl Builtin {
         })
     }
 
+    /// Whether the value needs the hit's instance (its mesh's primvars, its ids), not only
+    /// the hit itself.
+    pub fn reads_instance(self) -> bool {
+        matches!(
+            self,
+            Builtin::NWorld | Builtin::St | Builtin::ObjectId | Builtin::InstanceId
+        )
+    }
+
     /// Components of the natural value.
     pub fn components(self) -> usize {
         match self {
@@ -93,5 +102,50 @@ pub fn eval(b: Builtin, s: Option<&Surface>, out: &mut [f32]) {
                 .filter(|_| i < natural.1)
                 .unwrap_or(0.0)
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `reads_instance` is what lets the renderer skip the instance record: every
+    /// built-in that claims not to read it must come out the same whatever that record
+    /// held (shading normal, `st`, ids).
+    #[test]
+    fn built_ins_that_skip_the_instance_do_not_read_it() {
+        let base = Surface {
+            z: 2.0,
+            p: DVec3::new(1.0, 2.0, 3.0),
+            n: DVec3::Z,
+            ng: DVec3::Z,
+            st: [0.0; 2],
+            uv: [0.25, 0.5],
+            object_id: 0,
+            instance_id: 0,
+        };
+        let detailed = Surface {
+            n: DVec3::X,
+            st: [0.5, 0.75],
+            object_id: 7,
+            instance_id: 9,
+            ..base
+        };
+        for b in [
+            Builtin::Z,
+            Builtin::Alpha,
+            Builtin::NWorld,
+            Builtin::NgWorld,
+            Builtin::PWorld,
+            Builtin::St,
+            Builtin::Uv,
+            Builtin::ObjectId,
+            Builtin::InstanceId,
+        ] {
+            let (mut a, mut d) = ([0.0; 3], [0.0; 3]);
+            eval(b, Some(&base), &mut a);
+            eval(b, Some(&detailed), &mut d);
+            assert_eq!(a != d, b.reads_instance(), "{b:?}");
+        }
     }
 }

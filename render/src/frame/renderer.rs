@@ -61,6 +61,10 @@ struct ViewSampling<'a> {
     /// A layer reads the camera ray's first hit (built-ins, attributes), or nothing is
     /// shaded (then the first hit is all there is).
     first_hit: bool,
+    /// A built-in layer reads what the hit's instance record holds (shading normal, `st`,
+    /// ids): without one, a hit costs no read of that record (a cache miss per hit among
+    /// many instances).
+    details: bool,
 }
 
 /// What a frame's views share for shading.
@@ -423,8 +427,14 @@ impl Renderer {
         }
     }
 
-    fn surface(&self, hit: &crate::accel::Hit, depth: f64) -> Surface {
-        let info = self.instances[hit.instance as usize].as_ref();
+    /// The built-ins of a hit; without `details`, those read from the instance record
+    /// (`n`, `st`, ids) are left at the geometric normal and zeros.
+    fn surface(&self, hit: &crate::accel::Hit, depth: f64, details: bool) -> Surface {
+        let info = if details {
+            self.instances[hit.instance as usize].as_ref()
+        } else {
+            None
+        };
         let mut n = hit.ng_world;
         let mut st = [0.0f32; 2];
         if let Some(info) = info {
@@ -710,6 +720,7 @@ impl Renderer {
             layer_groups,
             traced,
             first_hit,
+            details,
         } = *view;
         let cr = camera.generate_ray(raster);
         let hit = if first_hit {
@@ -723,7 +734,7 @@ impl Renderer {
         } else {
             None
         };
-        let surface = hit.map(|h| self.surface(&h, camera.depth(h.p_world)));
+        let surface = hit.map(|h| self.surface(&h, camera.depth(h.p_world), details));
         let mut path = None;
         let mut scene = None;
         if let Some((sc, t, id, lost)) = shading {
@@ -915,6 +926,8 @@ impl Renderer {
             first_hit: !frame.on
                 || (kinds.iter())
                     .any(|k| matches!(k, LayerSource::Builtin(_) | LayerSource::Attribute(_))),
+            details: (kinds.iter())
+                .any(|k| matches!(k, LayerSource::Builtin(b) if b.reads_instance())),
         };
         let thread = || TraceThread {
             th: crate::trace::ThreadShading::default(),
