@@ -109,8 +109,12 @@ impl ClosureArg {
 
 /// One shared empty string, so zero-filled string keywords do not allocate.
 fn empty_str() -> Arc<str> {
+    empty_str_ref().clone()
+}
+
+pub(crate) fn empty_str_ref() -> &'static Arc<str> {
     static EMPTY: std::sync::OnceLock<Arc<str>> = std::sync::OnceLock::new();
-    EMPTY.get_or_init(|| Arc::from("")).clone()
+    EMPTY.get_or_init(|| Arc::from(""))
 }
 
 fn args_fit(decl: &ClosureDecl, args: &[ClosureArg], valid: impl Fn(ClosureRef) -> bool) -> bool {
@@ -175,12 +179,99 @@ pub struct ArenaStats {
     pub ignored_keywords: u32,
 }
 
+/// A closure argument as the VM hands it over: a string by reference, so that [`Args`]
+/// clones it only when its slot does not hold that text already.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum ArgRef<'a> {
+    Float(f32),
+    Int(i32),
+    Triple(Vec3),
+    Str(&'a Arc<str>),
+    Closure(ClosureRef),
+}
+
+/// The components' arguments. Clearing keeps the values, so the next shade overwrites
+/// them in place: a string argument whose slot holds the same shared text (a material's
+/// `"ggx"`, shade after shade) is not written, and a shade's strings cost no atomic
+/// reference counting, neither the clone nor the drop.
+#[derive(Clone, Default)]
+struct Args {
+    v: Vec<ClosureArg>,
+    len: usize,
+}
+
+impl std::fmt::Debug for Args {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.live()).finish()
+    }
+}
+
+impl Args {
+    fn live(&self) -> &[ClosureArg] {
+        &self.v[..self.len]
+    }
+
+    fn len(&self) -> usize {
+        self.len
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    fn truncate(&mut self, n: usize) {
+        self.len = self.len.min(n);
+    }
+
+    fn push(&mut self, a: ClosureArg) {
+        match self.v.get_mut(self.len) {
+            Some(slot) => *slot = a,
+            None => self.v.push(a),
+        }
+        self.len += 1;
+    }
+
+    /// [`push`](Self::push) of `a`, a string only cloned when its slot holds other text.
+    #[inline]
+    fn push_ref(&mut self, a: ArgRef<'_>) {
+        let v = match a {
+            ArgRef::Float(f) => ClosureArg::Float(f),
+            ArgRef::Int(i) => ClosureArg::Int(i),
+            ArgRef::Triple(t) => ClosureArg::Triple(t),
+            ArgRef::Closure(c) => ClosureArg::Closure(c),
+            ArgRef::Str(s) => {
+                if let Some(ClosureArg::Str(old)) = self.v.get(self.len)
+                    && Arc::ptr_eq(old, s)
+                {
+                    self.len += 1;
+                    return;
+                }
+                ClosureArg::Str(s.clone())
+            }
+        };
+        self.push(v);
+    }
+
+    /// The value an unset keyword of type `ty` reads as ([`ClosureArg::zero`]), the empty
+    /// string by reference.
+    fn push_zero(&mut self, ty: ParamType) {
+        match ty {
+            ParamType::String => self.push_ref(ArgRef::Str(empty_str_ref())),
+            ty => self.push(ClosureArg::zero(ty)),
+        }
+    }
+
+    fn set(&mut self, i: usize, a: ClosureArg) {
+        self.v[..self.len][i] = a;
+    }
+}
+
 /// The closure tree of one shade. `clear()` between shades keeps the allocations.
 #[derive(Clone, Debug)]
 pub struct ClosureArena {
     registry: Arc<ClosureRegistry>,
     nodes: Vec<Node>,
-    args: Vec<ClosureArg>,
+    args: Args,
     stats: ArenaStats,
 }
 
@@ -202,7 +293,7 @@ impl ClosureArena {
         ClosureArena {
             registry,
             nodes: Vec::new(),
-            args: Vec::new(),
+            args: Args::default(),
             stats: ArenaStats::default(),
         }
     }
@@ -283,13 +374,14 @@ impl ClosureArena {
             });
         }
         let kw_start = self.args.len();
-        self.args
-            .extend(decl.keywords.iter().map(|&(_, ty)| ClosureArg::zero(ty)));
+        for &(_, ty) in decl.keywords {
+            self.args.push_zero(ty);
+        }
         let mut ignored = 0u16;
         for (key, value) in keywords {
             let ok_closure = !matches!(value, ClosureArg::Closure(c) if !valid(*c));
             match decl.keyword_slot(key, value.param_type()) {
-                Some(slot) if ok_closure => self.args[kw_start + slot] = value.clone(),
+                Some(slot) if ok_closure => self.args.set(kw_start + slot, value.clone()),
                 _ if &**key == "label" && matches!(value, ClosureArg::Str(_)) => {}
                 _ => ignored = ignored.saturating_add(1),
             }
@@ -319,8 +411,10 @@ impl ClosureArena {
             return ClosureRef::NULL;
         };
         let nodes_len = self.nodes.len();
-        self.args.extend(args);
-        let given = &self.args[start as usize..];
+        for a in args {
+            self.args.push(a);
+        }
+        let given = &self.args.live()[start as usize..];
         let fits = given.len() == decl.params.len()
             && given.iter().zip(decl.params).all(|(a, &ty)| match a {
                 ClosureArg::Closure(c) => ty == ParamType::Closure && c.0 as usize <= nodes_len,
@@ -331,8 +425,48 @@ impl ClosureArena {
             self.stats.rejected += 1;
             return ClosureRef::NULL;
         }
-        self.args
-            .extend(decl.keywords.iter().map(|&(_, ty)| ClosureArg::zero(ty)));
+        for &(_, ty) in decl.keywords {
+            self.args.push_zero(ty);
+        }
+        self.finish_component(id, weight, start, 0)
+    }
+
+    /// [`component_typed`](Self::component_typed) of arguments by reference (strings
+    /// are cloned only when their slot holds other text; see `Args`).
+    pub(crate) fn component_refs<'a>(
+        &mut self,
+        id: ClosureId,
+        weight: Vec3,
+        args: impl IntoIterator<Item = ArgRef<'a>>,
+    ) -> ClosureRef {
+        if weight == Vec3::ZERO {
+            return ClosureRef::NULL;
+        }
+        let Some(decl) = self.registry.get(id) else {
+            self.stats.rejected += 1;
+            return ClosureRef::NULL;
+        };
+        let Ok(start) = u32::try_from(self.args.len()) else {
+            return ClosureRef::NULL;
+        };
+        let nodes_len = self.nodes.len();
+        for a in args {
+            self.args.push_ref(a);
+        }
+        let given = &self.args.live()[start as usize..];
+        let fits = given.len() == decl.params.len()
+            && given.iter().zip(decl.params).all(|(a, &ty)| match a {
+                ClosureArg::Closure(c) => ty == ParamType::Closure && c.0 as usize <= nodes_len,
+                _ => a.param_type() == ty,
+            });
+        if !fits {
+            self.args.truncate(start as usize);
+            self.stats.rejected += 1;
+            return ClosureRef::NULL;
+        }
+        for &(_, ty) in decl.keywords {
+            self.args.push_zero(ty);
+        }
         self.finish_component(id, weight, start, 0)
     }
 
@@ -405,13 +539,86 @@ impl ClosureArena {
                 NodeView::Component {
                     id,
                     weight,
-                    args: &self.args[s..s + np],
-                    keywords: &self.args[s + np..s + np + nk],
+                    args: &self.args.live()[s..s + np],
+                    keywords: &self.args.live()[s + np..s + np + nk],
                     ignored_keywords,
                 }
             }
             Node::Mul { weight, child } => NodeView::Mul { weight, child },
             Node::Add { a, b } => NodeView::Add { a, b },
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args_of(a: &ClosureArena, c: ClosureRef) -> Vec<ClosureArg> {
+        match a.node(c) {
+            Some(NodeView::Component { args, .. }) => args.to_vec(),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// Arguments written over a cleared arena read as given, whatever the previous shades
+    /// left in their slots, and a string already in its slot is not cloned again.
+    #[test]
+    fn arguments_over_a_cleared_arena_read_as_given() {
+        let reg = ClosureRegistry::standard();
+        let mf = reg.lookup("microfacet").expect("microfacet");
+        let diffuse = reg.lookup("diffuse").expect("diffuse");
+        let mut a = ClosureArena::with_registry(reg);
+        let (ggx, beckmann): (Arc<str>, Arc<str>) = (Arc::from("ggx"), Arc::from("beckmann"));
+        let n = Vec3::Z;
+        fn micro(d: &Arc<str>, n: Vec3) -> Vec<ArgRef<'_>> {
+            vec![
+                ArgRef::Str(d),
+                ArgRef::Triple(n),
+                ArgRef::Triple(Vec3::X),
+                ArgRef::Float(0.3),
+                ArgRef::Float(0.3),
+                ArgRef::Float(1.5),
+                ArgRef::Int(0),
+            ]
+        }
+        let want = |d: &Arc<str>| {
+            vec![
+                ClosureArg::Str(d.clone()),
+                ClosureArg::Triple(n),
+                ClosureArg::Triple(Vec3::X),
+                ClosureArg::Float(0.3),
+                ClosureArg::Float(0.3),
+                ClosureArg::Float(1.5),
+                ClosureArg::Int(0),
+            ]
+        };
+        let c = a.component_refs(mf, Vec3::ONE, micro(&ggx, n));
+        assert_eq!(args_of(&a, c), want(&ggx));
+        let held = Arc::strong_count(&ggx);
+        for _ in 0..3 {
+            a.clear();
+            let c = a.component_refs(mf, Vec3::ONE, micro(&ggx, n));
+            assert_eq!(args_of(&a, c), want(&ggx));
+            assert_eq!(Arc::strong_count(&ggx), held, "the slot's clone is kept");
+        }
+        a.clear();
+        let c = a.component_refs(mf, Vec3::ONE, micro(&beckmann, n));
+        assert_eq!(args_of(&a, c), want(&beckmann));
+        assert_eq!(Arc::strong_count(&ggx), held - 1, "the old text is dropped");
+        // Other types over the strings' slots, and a rejected component that leaves
+        // nothing behind.
+        a.clear();
+        let d = a.component_refs(diffuse, Vec3::ONE, [ArgRef::Triple(n)]);
+        assert_eq!(args_of(&a, d), vec![ClosureArg::Triple(n)]);
+        let live = a.args.live().to_vec();
+        let bad = a.component_refs(diffuse, Vec3::ONE, [ArgRef::Float(1.0)]);
+        assert!(bad.is_null());
+        assert_eq!(a.args.live(), &live[..]);
+        assert_eq!(format!("{:?}", a.args), format!("{live:?}"));
+        // The typed and the by-reference forms agree.
+        let typed = a.component_typed(mf, Vec3::ONE, want(&ggx));
+        let refs = a.component_refs(mf, Vec3::ONE, micro(&ggx, n));
+        assert_eq!(args_of(&a, typed), args_of(&a, refs));
     }
 }

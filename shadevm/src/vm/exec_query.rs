@@ -11,6 +11,7 @@ use super::globals::{AttrDest, MessageKind, ServicesShim, ShaderGlobals, ray};
 use super::inst::{Inst, Message, NoiseOp, TextureOp, Val};
 use super::layout::{F, Regs};
 use super::strings::ShadeStrings;
+use crate::closure::arena::ArgRef;
 use crate::closure::{ClosureArg, ParamType};
 use crate::format::FormatArg;
 use crate::noise::{Dual2, NameSource, NoiseKind};
@@ -130,8 +131,8 @@ impl ShadingContext {
                     .args
                     .iter()
                     .zip(g.registry.decl(op.id).params)
-                    .map(|(v, ty)| closure_arg(regs, strings, g, *v, Some(*ty)));
-                let c = self.arena.component_typed(op.id, w, args);
+                    .map(|(v, ty)| closure_arg_ref(regs, strings, g, *v, *ty));
+                let c = self.arena.component_refs(op.id, w, args);
                 self.regs.c[op.dst as usize] = c;
             }
             Inst::Closure(op) => {
@@ -635,6 +636,27 @@ fn eval_d<Dm: crate::noise::Domain<Value = D>>(
             kind.eval(p)
         };
         [v, D::constant(0.0), D::constant(0.0)]
+    }
+}
+
+/// [`closure_arg`] of a positional argument, a string by reference.
+#[inline(always)]
+fn closure_arg_ref<'a>(
+    regs: &Regs,
+    strings: &'a ShadeStrings,
+    g: &'a ShaderGroup,
+    v: Val,
+    ty: ParamType,
+) -> ArgRef<'a> {
+    match v {
+        Val::S { off, .. } => ArgRef::Str(strings.resolve_shared(&g.strings, regs.s[off as usize])),
+        v => match closure_arg(regs, strings, g, v, Some(ty)) {
+            ClosureArg::Float(f) => ArgRef::Float(f),
+            ClosureArg::Int(i) => ArgRef::Int(i),
+            ClosureArg::Triple(t) => ArgRef::Triple(t),
+            ClosureArg::Closure(c) => ArgRef::Closure(c),
+            ClosureArg::Str(_) => unreachable!("strings are read by reference above"),
+        },
     }
 }
 

@@ -101,6 +101,16 @@ impl ShadeStrings {
             .unwrap_or("")
     }
 
+    /// The shared text of `id`, as [`resolve_arc`](Self::resolve_arc) without the clone.
+    pub fn resolve_shared<'a>(&'a self, table: &'a StringTable, id: StrId) -> &'a Arc<str> {
+        let s = if id.0 < self.base || self.base == 0 {
+            table.get(id)
+        } else {
+            self.strings.get((id.0 - self.base) as usize)
+        };
+        s.unwrap_or_else(|| crate::closure::arena::empty_str_ref())
+    }
+
     pub fn resolve_arc(&self, table: &StringTable, id: StrId) -> Arc<str> {
         if id.0 < self.base || self.base == 0 {
             return table.get(id).cloned().unwrap_or_else(|| Arc::from(""));
