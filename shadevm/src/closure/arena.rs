@@ -207,22 +207,27 @@ impl std::fmt::Debug for Args {
 }
 
 impl Args {
+    #[inline(always)]
     fn live(&self) -> &[ClosureArg] {
         &self.v[..self.len]
     }
 
+    #[inline(always)]
     fn len(&self) -> usize {
         self.len
     }
 
+    #[inline(always)]
     fn clear(&mut self) {
         self.len = 0;
     }
 
+    #[inline(always)]
     fn truncate(&mut self, n: usize) {
         self.len = self.len.min(n);
     }
 
+    #[inline(always)]
     fn push(&mut self, a: ClosureArg) {
         match self.v.get_mut(self.len) {
             Some(slot) => *slot = a,
@@ -231,9 +236,36 @@ impl Args {
         self.len += 1;
     }
 
+    /// [`push`](Self::push) of a value whose slot, most shades, holds one of the same
+    /// kind: then only the payload is written, field by field from registers (building
+    /// the whole value first goes through memory, stored in parts and reloaded whole).
+    #[inline(always)]
+    fn push_in_place(&mut self, a: ArgRef<'_>) -> bool {
+        let Some(slot) = self.v.get_mut(self.len) else {
+            return false;
+        };
+        match (slot, a) {
+            (ClosureArg::Float(x), ArgRef::Float(f)) => *x = f,
+            (ClosureArg::Int(x), ArgRef::Int(i)) => *x = i,
+            (ClosureArg::Triple(v), ArgRef::Triple(t)) => {
+                v.x = t.x;
+                v.y = t.y;
+                v.z = t.z;
+            }
+            (ClosureArg::Closure(x), ArgRef::Closure(c)) => *x = c,
+            (ClosureArg::Str(old), ArgRef::Str(s)) if Arc::ptr_eq(old, s) => {}
+            _ => return false,
+        }
+        self.len += 1;
+        true
+    }
+
     /// [`push`](Self::push) of `a`, a string only cloned when its slot holds other text.
-    #[inline]
+    #[inline(always)]
     fn push_ref(&mut self, a: ArgRef<'_>) {
+        if self.push_in_place(a) {
+            return;
+        }
         let v = match a {
             ArgRef::Float(f) => ClosureArg::Float(f),
             ArgRef::Int(i) => ClosureArg::Int(i),
@@ -254,6 +286,7 @@ impl Args {
 
     /// The value an unset keyword of type `ty` reads as ([`ClosureArg::zero`]), the empty
     /// string by reference.
+    #[inline(always)]
     fn push_zero(&mut self, ty: ParamType) {
         match ty {
             ParamType::String => self.push_ref(ArgRef::Str(empty_str_ref())),
@@ -261,6 +294,7 @@ impl Args {
         }
     }
 
+    #[inline(always)]
     fn set(&mut self, i: usize, a: ClosureArg) {
         self.v[..self.len][i] = a;
     }
@@ -327,6 +361,7 @@ impl ClosureArena {
         c.0 as usize <= self.nodes.len()
     }
 
+    #[inline(always)]
     fn push(&mut self, n: Node) -> ClosureRef {
         // u32::MAX nodes would be ~100 GB; saturate to NULL rather than wrap.
         match u32::try_from(self.nodes.len() + 1) {
@@ -431,46 +466,90 @@ impl ClosureArena {
         self.finish_component(id, weight, start, 0)
     }
 
-    /// [`component_typed`](Self::component_typed) of arguments by reference (strings
-    /// are cloned only when their slot holds other text; see `Args`).
-    pub(crate) fn component_refs<'a>(
+    /// The next argument of a component the VM writes in place ([`component_pushed`]
+    /// makes it): each value goes straight to its slot, not through an iterator's item or
+    /// an enum, which are stored in parts and reloaded whole (a stall per argument).
+    ///
+    /// [`component_pushed`]: Self::component_pushed
+    #[inline(always)]
+    pub(crate) fn push_arg(&mut self, a: ArgRef<'_>) {
+        self.args.push_ref(a);
+    }
+
+    /// [`push_arg`](Self::push_arg) of a triple, from its three values.
+    #[inline(always)]
+    pub(crate) fn push_triple(&mut self, x: f32, y: f32, z: f32) {
+        let a = &mut self.args;
+        if let Some(ClosureArg::Triple(v)) = a.v.get_mut(a.len) {
+            v.x = x;
+            v.y = y;
+            v.z = z;
+            a.len += 1;
+        } else {
+            a.push(ClosureArg::Triple(Vec3::new(x, y, z)));
+        }
+    }
+
+    /// [`push_arg`](Self::push_arg) of a float.
+    #[inline(always)]
+    pub(crate) fn push_float(&mut self, f: f32) {
+        let a = &mut self.args;
+        if let Some(ClosureArg::Float(v)) = a.v.get_mut(a.len) {
+            *v = f;
+            a.len += 1;
+        } else {
+            a.push(ClosureArg::Float(f));
+        }
+    }
+
+    /// Where the next component's arguments start (see [`push_arg`](Self::push_arg)).
+    pub(crate) fn args_len(&self) -> usize {
+        self.args.len()
+    }
+
+    /// The component of closure `id` whose positionals were pushed from `start` on:
+    /// checked, its keywords zero-filled, as [`component_typed`](Self::component_typed)
+    /// does (NULL for a zero weight or arguments that do not fit, which are dropped).
+    #[inline(always)]
+    pub(crate) fn component_pushed(
         &mut self,
         id: ClosureId,
         weight: Vec3,
-        args: impl IntoIterator<Item = ArgRef<'a>>,
+        start: usize,
     ) -> ClosureRef {
         if weight == Vec3::ZERO {
+            self.args.truncate(start);
             return ClosureRef::NULL;
         }
         let Some(decl) = self.registry.get(id) else {
+            self.args.truncate(start);
             self.stats.rejected += 1;
             return ClosureRef::NULL;
         };
-        let Ok(start) = u32::try_from(self.args.len()) else {
+        let Ok(start32) = u32::try_from(start) else {
+            self.args.truncate(start);
             return ClosureRef::NULL;
         };
         let nodes_len = self.nodes.len();
-        for a in args {
-            self.args.push_ref(a);
-        }
-        let given = &self.args.live()[start as usize..];
+        let given = &self.args.live()[start..];
         let fits = given.len() == decl.params.len()
             && given.iter().zip(decl.params).all(|(a, &ty)| match a {
                 ClosureArg::Closure(c) => ty == ParamType::Closure && c.0 as usize <= nodes_len,
                 _ => a.param_type() == ty,
             });
         if !fits {
-            self.args.truncate(start as usize);
+            self.args.truncate(start);
             self.stats.rejected += 1;
             return ClosureRef::NULL;
         }
         for &(_, ty) in decl.keywords {
             self.args.push_zero(ty);
         }
-        self.finish_component(id, weight, start, 0)
+        self.finish_component(id, weight, start32, 0)
     }
 
     /// The node of a component whose arguments are in place from `start`.
+    #[inline(always)]
     fn finish_component(
         &mut self,
         id: ClosureId,
@@ -554,6 +633,25 @@ impl ClosureArena {
 mod tests {
     use super::*;
 
+    /// A component as the VM pushes one: triples and floats by value, the rest by
+    /// reference.
+    fn component_refs<'a>(
+        a: &mut ClosureArena,
+        id: ClosureId,
+        w: Vec3,
+        args: impl IntoIterator<Item = ArgRef<'a>>,
+    ) -> ClosureRef {
+        let start = a.args_len();
+        for x in args {
+            match x {
+                ArgRef::Triple(t) => a.push_triple(t.x, t.y, t.z),
+                ArgRef::Float(f) => a.push_float(f),
+                x => a.push_arg(x),
+            }
+        }
+        a.component_pushed(id, w, start)
+    }
+
     fn args_of(a: &ClosureArena, c: ClosureRef) -> Vec<ClosureArg> {
         match a.node(c) {
             Some(NodeView::Component { args, .. }) => args.to_vec(),
@@ -593,32 +691,32 @@ mod tests {
                 ClosureArg::Int(0),
             ]
         };
-        let c = a.component_refs(mf, Vec3::ONE, micro(&ggx, n));
+        let c = component_refs(&mut a, mf, Vec3::ONE, micro(&ggx, n));
         assert_eq!(args_of(&a, c), want(&ggx));
         let held = Arc::strong_count(&ggx);
         for _ in 0..3 {
             a.clear();
-            let c = a.component_refs(mf, Vec3::ONE, micro(&ggx, n));
+            let c = component_refs(&mut a, mf, Vec3::ONE, micro(&ggx, n));
             assert_eq!(args_of(&a, c), want(&ggx));
             assert_eq!(Arc::strong_count(&ggx), held, "the slot's clone is kept");
         }
         a.clear();
-        let c = a.component_refs(mf, Vec3::ONE, micro(&beckmann, n));
+        let c = component_refs(&mut a, mf, Vec3::ONE, micro(&beckmann, n));
         assert_eq!(args_of(&a, c), want(&beckmann));
         assert_eq!(Arc::strong_count(&ggx), held - 1, "the old text is dropped");
         // Other types over the strings' slots, and a rejected component that leaves
         // nothing behind.
         a.clear();
-        let d = a.component_refs(diffuse, Vec3::ONE, [ArgRef::Triple(n)]);
+        let d = component_refs(&mut a, diffuse, Vec3::ONE, [ArgRef::Triple(n)]);
         assert_eq!(args_of(&a, d), vec![ClosureArg::Triple(n)]);
         let live = a.args.live().to_vec();
-        let bad = a.component_refs(diffuse, Vec3::ONE, [ArgRef::Float(1.0)]);
+        let bad = component_refs(&mut a, diffuse, Vec3::ONE, [ArgRef::Float(1.0)]);
         assert!(bad.is_null());
         assert_eq!(a.args.live(), &live[..]);
         assert_eq!(format!("{:?}", a.args), format!("{live:?}"));
         // The typed and the by-reference forms agree.
         let typed = a.component_typed(mf, Vec3::ONE, want(&ggx));
-        let refs = a.component_refs(mf, Vec3::ONE, micro(&ggx, n));
+        let refs = component_refs(&mut a, mf, Vec3::ONE, micro(&ggx, n));
         assert_eq!(args_of(&a, typed), args_of(&a, refs));
     }
 }

@@ -126,13 +126,25 @@ impl ShadingContext {
                     Some(w) => triple(&self.regs.f, w),
                     None => Vec3::ONE,
                 };
-                let (regs, strings) = (&self.regs, &self.strings);
-                let args = op
-                    .args
-                    .iter()
-                    .zip(g.registry.decl(op.id).params)
-                    .map(|(v, ty)| closure_arg_ref(regs, strings, g, *v, *ty));
-                let c = self.arena.component_refs(op.id, w, args);
+                let start = self.arena.args_len();
+                for (v, ty) in op.args.iter().zip(g.registry.decl(op.id).params) {
+                    let f = &self.regs.f;
+                    match (*v, *ty) {
+                        // The frequent kinds by value, straight into their slots.
+                        (Val::F { f: o, .. }, ParamType::Triple) => {
+                            let k = |i: u32| f[(o.off + if o.n >= 3 { i } else { 0 }) as usize];
+                            self.arena.push_triple(k(0), k(1), k(2));
+                        }
+                        (Val::F { f: o, .. }, ParamType::Float) => {
+                            self.arena.push_float(get(f, o, 0))
+                        }
+                        (v, ty) => {
+                            let a = closure_arg_ref(&self.regs, &self.strings, g, v, ty);
+                            self.arena.push_arg(a);
+                        }
+                    }
+                }
+                let c = self.arena.component_pushed(op.id, w, start);
                 self.regs.c[op.dst as usize] = c;
             }
             Inst::Closure(op) => {
@@ -544,6 +556,7 @@ impl ShadingContext {
 }
 
 /// A float or triple operand as a colour weight.
+#[inline(always)]
 fn triple(f: &[f32], o: F) -> Vec3 {
     if o.n >= 3 {
         get3(f, o)
@@ -639,7 +652,9 @@ fn eval_d<Dm: crate::noise::Domain<Value = D>>(
     }
 }
 
-/// [`closure_arg`] of a positional argument, a string by reference.
+/// [`closure_arg`] of a positional argument (of parameter type `ty`), a string by
+/// reference; built directly, not through a `ClosureArg` (each move of one through memory
+/// reloads in one piece what was stored in parts, a stall).
 #[inline(always)]
 fn closure_arg_ref<'a>(
     regs: &Regs,
@@ -648,15 +663,20 @@ fn closure_arg_ref<'a>(
     v: Val,
     ty: ParamType,
 ) -> ArgRef<'a> {
-    match v {
-        Val::S { off, .. } => ArgRef::Str(strings.resolve_shared(&g.strings, regs.s[off as usize])),
-        v => match closure_arg(regs, strings, g, v, Some(ty)) {
-            ClosureArg::Float(f) => ArgRef::Float(f),
-            ClosureArg::Int(i) => ArgRef::Int(i),
-            ClosureArg::Triple(t) => ArgRef::Triple(t),
-            ClosureArg::Closure(c) => ArgRef::Closure(c),
-            ClosureArg::Str(_) => unreachable!("strings are read by reference above"),
-        },
+    let f = &regs.f;
+    match (v, ty) {
+        (Val::F { f: o, .. }, ParamType::Triple) => ArgRef::Triple(triple(f, o)),
+        (Val::F { f: o, .. }, ParamType::Int) => ArgRef::Int(get(f, o, 0) as i32),
+        (Val::F { f: o, .. }, _) => ArgRef::Float(get(f, o, 0)),
+        (Val::I { off, .. }, ParamType::Float) => ArgRef::Float(regs.i[off as usize] as f32),
+        (Val::I { off, .. }, ParamType::Triple) => {
+            ArgRef::Triple(Vec3::splat(regs.i[off as usize] as f32))
+        }
+        (Val::I { off, .. }, _) => ArgRef::Int(regs.i[off as usize]),
+        (Val::S { off, .. }, _) => {
+            ArgRef::Str(strings.resolve_shared(&g.strings, regs.s[off as usize]))
+        }
+        (Val::C { off, .. }, _) => ArgRef::Closure(regs.c[off as usize]),
     }
 }
 
