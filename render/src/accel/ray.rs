@@ -88,34 +88,34 @@ impl LocalRays {
     /// of zeros, which no test depends on). Its box test keeps the TLAS margin, which only
     /// widens boxes: the triangle test decides.
     #[inline(always)]
-    pub(crate) fn identity(&mut self) -> LocalRay {
+    pub(crate) fn identity(&mut self) -> &LocalRay {
         let w = &self.world;
-        *self.identity.get_or_insert_with(|| LocalRay {
+        self.identity.get_or_insert_with(|| LocalRay {
             boxes: w.boxes,
             tri: TriRay::new(w.org, w.dir),
             tmin: w.tmin,
         })
     }
 
-    /// Equals `LocalRay::new(org, dir, tmin)` for the `tmin` of the world ray.
+    /// Equals `LocalRay::new(org, dir, tmin)` for the `tmin` of the world ray. The ray
+    /// is kept here, not copied out (it is some 400 bytes).
     #[inline(always)]
-    pub(crate) fn get(&mut self, org: Vec3A, dir: Vec3A) -> Option<LocalRay> {
+    pub(crate) fn get(&mut self, org: Vec3A, dir: Vec3A) -> Option<&LocalRay> {
         let tmin = self.world.tmin;
         let (org, dir) = (flush(org), flush(dir));
         let key = dir.to_array().map(f32::to_bits);
-        if let Some((k, r)) = &self.last
-            && *k == key
-        {
-            // The direction (and `tmin`) passed `usable` already; the origin is new.
-            return (org.is_finite() && org.abs().max_element() < MAX_COORD).then(|| LocalRay {
-                boxes: r.boxes.moved(org, 0.0),
-                tri: r.tri.moved(org),
-                tmin,
-            });
+        match &mut self.last {
+            Some((k, r)) if *k == key => {
+                // The direction (and `tmin`) passed `usable` already; the origin is new.
+                if !(org.is_finite() && org.abs().max_element() < MAX_COORD) {
+                    return None;
+                }
+                r.boxes = r.boxes.moved(org, 0.0);
+                r.tri = r.tri.moved(org);
+            }
+            last => *last = Some((key, LocalRay::new(org, dir, tmin)?)),
         }
-        let r = LocalRay::new(org, dir, tmin)?;
-        self.last = Some((key, r));
-        Some(r)
+        self.last.as_ref().map(|(_, r)| r)
     }
 }
 

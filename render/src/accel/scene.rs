@@ -67,10 +67,16 @@ impl Hot {
 
     /// The world ray in object space, as [`Placed::local_ray`] computes it.
     #[inline(always)]
-    fn local_ray(&self, rays: &mut LocalRays, ray: &Ray) -> Option<LocalRay> {
+    fn local_ray<'r>(&self, rays: &'r mut LocalRays, ray: &Ray) -> Option<&'r LocalRay> {
         if self.identity {
             return Some(rays.identity());
         }
+        self.transformed_ray(rays, ray)
+    }
+
+    /// [`Hot::local_ray`] of an instance not placed by the identity.
+    #[inline(always)]
+    fn transformed_ray<'r>(&self, rays: &'r mut LocalRays, ray: &Ray) -> Option<&'r LocalRay> {
         let (o, d) = object_org_dir(&self.to_object, ray);
         rays.get(o, d)
     }
@@ -434,10 +440,18 @@ impl<K: Kernel> Closest for Nearest<'_, K> {
             if h.mask & self.mask == 0 {
                 continue;
             }
-            let Some(local) = h.local_ray(&mut self.rays, self.ray) else {
-                continue;
+            // A copy of the identity's ray and a reference to a transformed one measured
+            // fewest instructions (callgrind: the single mesh, and 10k instances).
+            let found = if h.identity {
+                let local = *self.rays.identity();
+                blas.intersect(self.kernel, &local, tmax)
+            } else {
+                let Some(local) = h.transformed_ray(&mut self.rays, self.ray) else {
+                    continue;
+                };
+                blas.intersect(self.kernel, local, tmax)
             };
-            if let Some((s, hit)) = blas.intersect(self.kernel, &local, tmax) {
+            if let Some((s, hit)) = found {
                 self.best = Some((h.id, s, hit));
             }
         }
@@ -462,7 +476,7 @@ impl<K: Kernel> Any for Blocked<'_, K> {
             let Some(blas) = &h.blas else { return false };
             h.mask & self.mask != 0
                 && h.local_ray(&mut self.rays, self.ray)
-                    .is_some_and(|local| blas.occluded(self.kernel, &local, tmax))
+                    .is_some_and(|local| blas.occluded(self.kernel, local, tmax))
         })
     }
 }
