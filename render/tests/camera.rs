@@ -386,3 +386,28 @@ fn osl_camera_spaces_match_the_raster_mapping() {
         assert!(cam.space_to_world("nosuchspace").is_none());
     }
 }
+
+#[test]
+fn an_undifferentiated_ray_is_the_same_ray_without_differentials() {
+    let xf = DMat4::from_translation(DVec3::new(3.0, -2.0, 1e4)) * DMat4::from_rotation_y(0.4);
+    for projection in [
+        Projection::Perspective { fov_degrees: 35.0 },
+        Projection::Orthographic,
+    ] {
+        let cam = Camera::new(projection, ClippingRange::default(), xf, screen(64, 48)).unwrap();
+        for (x, y) in [(0.0, 0.0), (31.5, 20.25), (63.9, 47.9)] {
+            let raster = DVec2::new(x, y);
+            let (full, bare) = (
+                cam.generate_ray(raster),
+                cam.generate_ray_undifferentiated(raster),
+            );
+            assert_eq!(
+                (full.origin, full.direction, full.tmin, full.tmax),
+                (bare.origin, bare.direction, bare.tmin, bare.tmax)
+            );
+            assert_eq!(bare.dx.origin + bare.dx.direction, DVec3::ZERO);
+            assert_eq!(bare.dy.origin + bare.dy.direction, DVec3::ZERO);
+            assert!(full.dx.origin.length() + full.dx.direction.length() > 0.0);
+        }
+    }
+}

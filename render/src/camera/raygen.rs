@@ -85,9 +85,24 @@ impl Camera {
     /// The ray through raster position `raster` (pixels, y down; pixel (x, y) covers
     /// `x..x+1` × `y..y+1`, so its centre is `(x + 0.5, y + 0.5)`).
     pub fn generate_ray(&self, raster: DVec2) -> CameraRay {
+        self.generate(raster, true)
+    }
+
+    /// [`Camera::generate_ray`] with zero differentials, for samples that only read the
+    /// first hit (built-in layers): a third of the work.
+    pub fn generate_ray_undifferentiated(&self, raster: DVec2) -> CameraRay {
+        self.generate(raster, false)
+    }
+
+    #[inline]
+    fn generate(&self, raster: DVec2, differentials: bool) -> CameraRay {
         let s = self.screen.raster_to_screen(raster);
         let step = self.screen.screen_per_pixel();
         let m = &self.camera_to_world;
+        let none = Differential {
+            origin: DVec3::ZERO,
+            direction: DVec3::ZERO,
+        };
         match self.projection {
             Projection::Perspective { .. } => {
                 let d_cam = DVec3::new(s.x * self.scale, s.y * self.scale, -1.0);
@@ -96,6 +111,9 @@ impl Camera {
                 // distance is depth times this length, whatever scale `m` carries.
                 let (dir, len) = unit_and_length(d_world);
                 let diff = |ds: DVec3| {
+                    if !differentials {
+                        return none;
+                    }
                     let dd = m.transform_vector3(ds);
                     Differential {
                         origin: DVec3::ZERO,
@@ -118,13 +136,21 @@ impl Camera {
                     direction: dir,
                     tmin: self.clipping.near * len,
                     tmax: self.clipping.far * len,
-                    dx: Differential {
-                        origin: m.transform_vector3(DVec3::new(step.x, 0.0, 0.0)),
-                        direction: DVec3::ZERO,
+                    dx: if differentials {
+                        Differential {
+                            origin: m.transform_vector3(DVec3::new(step.x, 0.0, 0.0)),
+                            direction: DVec3::ZERO,
+                        }
+                    } else {
+                        none
                     },
-                    dy: Differential {
-                        origin: m.transform_vector3(DVec3::new(0.0, step.y, 0.0)),
-                        direction: DVec3::ZERO,
+                    dy: if differentials {
+                        Differential {
+                            origin: m.transform_vector3(DVec3::new(0.0, step.y, 0.0)),
+                            direction: DVec3::ZERO,
+                        }
+                    } else {
+                        none
                     },
                 }
             }

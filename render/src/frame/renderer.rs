@@ -722,7 +722,11 @@ impl Renderer {
             first_hit,
             details,
         } = *view;
-        let cr = camera.generate_ray(raster);
+        let cr = if traced {
+            camera.generate_ray(raster)
+        } else {
+            camera.generate_ray_undifferentiated(raster)
+        };
         let hit = if first_hit {
             let ray = Ray {
                 origin: cr.origin,
