@@ -136,19 +136,27 @@ impl Flattened {
         }
     }
 
+    /// Adds a lobe, merged into an equal one. The new lobe is written to its slot first and
+    /// compared there (inlined: a lobe built on the stack in parts and copied whole is a
+    /// store-forwarding stall).
+    #[inline(always)]
     fn add_lobe(&mut self, weight: Vec3, kind: LobeKind, max_lobes: usize) {
         if weight == Vec3::ZERO {
             return;
         }
-        if let Some(l) = self.lobes.iter_mut().find(|l| l.kind == kind) {
+        let n = self.lobes.len();
+        self.lobes.push(Lobe { weight, kind });
+        let (old, new) = self.lobes.split_at_mut(n);
+        if let Some(l) = old.iter_mut().find(|l| l.kind == new[0].kind) {
             l.weight += weight;
             self.unknown.merged_lobes += 1;
+            self.lobes.pop();
             return;
         }
-        if self.lobes.len() < max_lobes {
-            self.lobes.push(Lobe { weight, kind });
+        if n < max_lobes {
             return;
         }
+        let lobe = self.lobes.pop().expect("pushed above");
         self.unknown.dropped_lobes += 1;
         let strength = |w: Vec3| w.abs().element_sum();
         let weakest = self
@@ -158,9 +166,9 @@ impl Flattened {
             .min_by(|a, b| strength(a.1.weight).total_cmp(&strength(b.1.weight)))
             .map(|(i, l)| (i, strength(l.weight)));
         if let Some((i, s)) = weakest
-            && strength(weight) > s
+            && strength(lobe.weight) > s
         {
-            self.lobes[i] = Lobe { weight, kind };
+            self.lobes[i] = lobe;
         }
     }
 }
