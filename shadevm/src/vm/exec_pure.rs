@@ -68,7 +68,7 @@ macro_rules! pure_match {
                 }
             }
             Inst::UnaryS { f, dst, a } => {
-                r.f[*dst as usize] = $crate::vm::math::unary(*f, r.f[*a as usize]);
+                r.f[*dst as usize] = $crate::vm::math::unary_fast(*f, r.f[*a as usize]);
             }
             Inst::BinaryS { f, dst, a, b } => binary_s(r, *f, *dst, *a, *b),
             Inst::AddS { dst, a, b } => binary_s(r, Bin::Add, *dst, *a, *b),

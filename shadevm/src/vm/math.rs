@@ -62,6 +62,25 @@ fn erfc(x: f32) -> f32 {
     (if x >= 0.0 { r } else { 2.0 - r }) as f32
 }
 
+/// [`unary`] with the cheap, frequent functions inline (the interpreter's one-value form):
+/// the same code for those, a call for the rest.
+#[inline(always)]
+pub fn unary_fast(f: Un, x: f32) -> f32 {
+    match f {
+        Un::Neg => -x,
+        Un::Abs => x.abs(),
+        Un::Floor => crate::noise::floor(x),
+        Un::Sqrt => {
+            if x >= 0.0 {
+                x.sqrt()
+            } else {
+                0.0
+            }
+        }
+        f => unary(f, x),
+    }
+}
+
 pub fn unary(f: Un, x: f32) -> f32 {
     match f {
         Un::Neg => -x,
@@ -300,6 +319,70 @@ pub fn ternary_d(f: Tern, a: D, b: D, c: D) -> D {
         Tern::Clamp => {
             let lo = binary_d(Bin::Max, a, b);
             binary_d(Bin::Min, lo, c)
+        }
+    }
+}
+
+#[cfg(test)]
+mod fast_tests {
+    use super::*;
+
+    /// The inline forms are `unary`'s, bit for bit.
+    #[test]
+    fn unary_fast_equals_unary() {
+        use Un::*;
+        let all = [
+            Neg,
+            Abs,
+            Sin,
+            Cos,
+            Tan,
+            Asin,
+            Acos,
+            Atan,
+            Sinh,
+            Cosh,
+            Tanh,
+            Exp,
+            Exp2,
+            Expm1,
+            Log,
+            Log2,
+            Log10,
+            Logb,
+            Sqrt,
+            InverseSqrt,
+            Cbrt,
+            Floor,
+            Ceil,
+            Round,
+            Trunc,
+            Sign,
+            Erf,
+            Erfc,
+            Degrees,
+            Radians,
+        ];
+        let xs = [
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            -2.75,
+            1e30,
+            -1e-40,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        for f in all {
+            for x in xs {
+                assert_eq!(
+                    unary_fast(f, x).to_bits(),
+                    unary(f, x).to_bits(),
+                    "{f:?} {x}"
+                );
+            }
         }
     }
 }

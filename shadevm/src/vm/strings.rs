@@ -71,8 +71,11 @@ impl ShadeStrings {
     /// Forgets the strings of the previous shade and numbers new ones after `table`'s.
     pub fn reset(&mut self, table: &StringTable) {
         self.base = table.len() as u32;
-        self.strings.clear();
-        self.ids.clear();
+        // Most shades make no strings: clearing an empty table still walks its buckets.
+        if !self.strings.is_empty() {
+            self.strings.clear();
+            self.ids.clear();
+        }
     }
 
     pub fn intern(&mut self, table: &StringTable, s: &str) -> StrId {
