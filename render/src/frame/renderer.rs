@@ -264,18 +264,24 @@ impl Renderer {
         }
         for (i, inst) in snap.instances.iter().enumerate() {
             let old = self.instances.get(i).and_then(Option::as_ref);
-            let info = slots[inst.geometry].as_ref().map(|p| match old {
-                Some(o)
-                    if o.slot == p.0
-                        && Arc::ptr_eq(&o.prepared, &p.1)
-                        && Arc::ptr_eq(&o.world, &inst.world)
-                        && Arc::ptr_eq(&o.attributes, &inst.attributes)
-                        && o.id == inst.id =>
-                {
-                    o.clone()
-                }
-                _ => self.instance_info(inst, &snap.geometries[inst.geometry], p),
-            });
+            let unchanged = |o: &InstanceInfo, p: &(u32, Arc<Prepared>)| {
+                o.slot == p.0
+                    && Arc::ptr_eq(&o.prepared, &p.1)
+                    && Arc::ptr_eq(&o.world, &inst.world)
+                    && Arc::ptr_eq(&o.attributes, &inst.attributes)
+                    && o.id == inst.id
+            };
+            if let (Some(o), Some(p)) = (old, &slots[inst.geometry])
+                && unchanged(o, p)
+            {
+                // Kept as it is, TLAS entry included: after a small edit that is nearly
+                // every instance, and cloning each record (three `Arc`s) cost more than
+                // the edit.
+                continue;
+            }
+            let info = slots[inst.geometry]
+                .as_ref()
+                .map(|p| self.instance_info(inst, &snap.geometries[inst.geometry], p));
             let same = match (self.instances.get(i).and_then(Option::as_ref), &info) {
                 (Some(a), Some(b)) => {
                     a.slot == b.slot && a.transform == b.transform && a.visibility == b.visibility
