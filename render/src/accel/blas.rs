@@ -5,8 +5,8 @@ use super::kernel::Kernel;
 use super::quality::BuildQuality;
 use super::ray::LocalRay;
 use super::subnormal::flush;
-use super::traverse::{Any, Closest};
-use super::triangle::{Hits4, Packet, TriHit};
+use super::traverse::{Any, BoxRay, Closest};
+use super::triangle::{Hits4, Packet, TriHit, TriRay};
 use crate::mesh::TriMesh;
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
@@ -239,12 +239,26 @@ impl Blas {
         r: &LocalRay,
         tmax: &mut f32,
     ) -> Option<(u32, TriHit)> {
+        self.intersect_parts(k, &r.boxes, &r.tri, r.tmin, tmax)
+    }
+
+    /// [`Blas::intersect`] of a ray given by its parts (which need not sit together).
+    #[inline(always)]
+    pub(crate) fn intersect_parts(
+        &self,
+        k: impl Kernel,
+        boxes: &BoxRay,
+        tri: &TriRay,
+        tmin: f32,
+        tmax: &mut f32,
+    ) -> Option<(u32, TriHit)> {
         let mut v = Nearest {
             packets: &self.packets,
-            ray: r,
+            tri,
+            tmin,
             best: None,
         };
-        self.bvh.closest(k, &r.boxes, tmax, &mut v);
+        self.bvh.closest(k, boxes, tmax, &mut v);
         v.best
     }
 
@@ -266,7 +280,8 @@ impl Blas {
 /// Closest-hit leaf test: one packet per leaf.
 struct Nearest<'a> {
     packets: &'a [Packet],
-    ray: &'a LocalRay,
+    tri: &'a TriRay,
+    tmin: f32,
     best: Option<(u32, TriHit)>,
 }
 
@@ -276,7 +291,7 @@ impl Closest for Nearest<'_> {
         let Some(p) = self.packets.get(first as usize / LEAF_SIZE) else {
             return;
         };
-        let h = self.ray.tri.intersect(p, self.ray.tmin, *tmax);
+        let h = self.tri.intersect(p, self.tmin, *tmax);
         if let Some(l) = h.nearest() {
             *tmax = h.t[l];
             self.best = Some((first + l as u32, h.lane(l)));

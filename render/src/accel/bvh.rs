@@ -336,7 +336,9 @@ pub(crate) mod tests {
                 } else {
                     assert!(c as usize > i);
                     let inner = bvh.nodes[c as usize].bounds();
-                    assert!(inner.min.x >= node.b[0][0].0[lane] && inner.max.x <= node.b[0][1].0[lane]);
+                    assert!(
+                        inner.min.x >= node.b[0][0].0[lane] && inner.max.x <= node.b[0][1].0[lane]
+                    );
                 }
             }
         }

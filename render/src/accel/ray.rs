@@ -97,6 +97,15 @@ impl LocalRays {
         })
     }
 
+    /// [`LocalRays::identity`] in parts: the world ray's box test, and the triangle
+    /// test's setup, a copy (a copy of the box test, 320 bytes, was a `memcpy` call; a
+    /// reference to the whole made LLVM reload the ray after every store).
+    #[inline(always)]
+    pub(crate) fn identity_parts(&mut self) -> (&BoxRay, TriRay, f32) {
+        let tri = self.identity().tri;
+        (&self.world.boxes, tri, self.world.tmin)
+    }
+
     /// Equals `LocalRay::new(org, dir, tmin)` for the `tmin` of the world ray. The ray
     /// is kept here, not copied out (it is some 400 bytes).
     #[inline(always)]

@@ -440,11 +440,11 @@ impl<K: Kernel> Closest for Nearest<'_, K> {
             if h.mask & self.mask == 0 {
                 continue;
             }
-            // A copy of the identity's ray and a reference to a transformed one measured
+            // The identity's ray by parts and a reference to a transformed one measured
             // fewest instructions (callgrind: the single mesh, and 10k instances).
             let found = if h.identity {
-                let local = *self.rays.identity();
-                blas.intersect(self.kernel, &local, tmax)
+                let (boxes, tri, tmin) = self.rays.identity_parts();
+                blas.intersect_parts(self.kernel, boxes, &tri, tmin, tmax)
             } else {
                 let Some(local) = h.transformed_ray(&mut self.rays, self.ray) else {
                     continue;

@@ -129,7 +129,13 @@ impl Bvh {
         // Left uninitialised (zeroing it was 2% of a primary ray): only entries below
         // the stack pointer are read, and each was written when pushed.
         if self.stack_size <= INLINE_STACK {
-            self.closest_with(k, &mut [MaybeUninit::uninit(); INLINE_STACK], ray, tmax, leaf);
+            self.closest_with(
+                k,
+                &mut [MaybeUninit::uninit(); INLINE_STACK],
+                ray,
+                tmax,
+                leaf,
+            );
         } else {
             let mut stack = vec![MaybeUninit::uninit(); self.stack_size];
             self.closest_with(k, &mut stack, ray, tmax, leaf);
@@ -239,7 +245,13 @@ impl Bvh {
             return false;
         }
         if self.stack_size < INLINE_STACK {
-            self.any_with(k, &mut [MaybeUninit::uninit(); INLINE_STACK], ray, tmax, leaf)
+            self.any_with(
+                k,
+                &mut [MaybeUninit::uninit(); INLINE_STACK],
+                ray,
+                tmax,
+                leaf,
+            )
         } else {
             let mut stack = vec![MaybeUninit::uninit(); self.stack_size + 1];
             self.any_with(k, &mut stack, ray, tmax, leaf)
