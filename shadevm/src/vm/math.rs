@@ -30,7 +30,19 @@ pub fn safe_pow(x: f32, y: f32) -> f32 {
 }
 
 fn safe_fmod(a: f32, b: f32) -> f32 {
-    if b == 0.0 { 0.0 } else { a % b }
+    if b == 0.0 {
+        return 0.0;
+    }
+    // Integers below 2^24 (cells, counters): the integers' remainder is exactly fmod's,
+    // with the dividend's sign (a zero's too), and needs no libm call.
+    const EXACT: f32 = 16_777_216.0;
+    if a.abs() < EXACT && b.abs() < EXACT {
+        let (ai, bi) = (a as i32, b as i32);
+        if ai as f32 == a && bi as f32 == b {
+            return ((ai % bi) as f32).copysign(a);
+        }
+    }
+    a % b
 }
 
 fn sign(x: f32) -> f32 {
@@ -326,6 +338,29 @@ pub fn ternary_d(f: Tern, a: D, b: D, c: D) -> D {
 #[cfg(test)]
 mod fast_tests {
     use super::*;
+
+    /// fmod's integer path gives libm's bits: signs, zeros, and the values around it.
+    #[test]
+    fn integer_fmod_equals_libms() {
+        let mut vals: Vec<f32> = (-40..=40).map(|k| k as f32 * 0.5).collect();
+        vals.extend([
+            -0.0,
+            16_777_215.0,
+            -16_777_215.0,
+            16_777_216.0,
+            -16_777_217.0,
+            1e9,
+            f32::NAN,
+            f32::INFINITY,
+            f32::MIN_POSITIVE,
+        ]);
+        for &a in &vals {
+            for &b in &vals {
+                let want = if b == 0.0 { 0.0 } else { a % b };
+                assert_eq!(safe_fmod(a, b).to_bits(), want.to_bits(), "fmod({a}, {b})");
+            }
+        }
+    }
 
     /// The inline forms are `unary`'s, bit for bit.
     #[test]
