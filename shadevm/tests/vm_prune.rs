@@ -143,3 +143,98 @@ fn int_literals_read_as_floats_are_converted_at_build_time() {
         assert_eq!(ctx.value(&g, 0, "y"), Some(Value::Float(vec![y])));
     }
 }
+
+/// standardsurface with `coat` fed by `coat` (a constant at every point, but only known
+/// when shading: a black checker's `Cout[0]` for 0, fbm of no octaves for 0.5) and fbm's
+/// `Fout` feeding `specular_roughness`.
+fn coat_fed(coat: f32, prune: bool) -> ShaderGroup {
+    let (source, out) = if coat == 0.0 {
+        (
+            LayerSpec {
+                name: "coat".into(),
+                shader: library::get("checker").unwrap(),
+                values: vec![
+                    ("color1".into(), ParamValue::Float(vec![0.0; 3])),
+                    ("color2".into(), ParamValue::Float(vec![0.0; 3])),
+                ],
+            },
+            "Cout[0]",
+        )
+    } else {
+        assert_eq!(coat, 0.5);
+        (
+            LayerSpec {
+                name: "coat".into(),
+                shader: library::get("fbm").unwrap(),
+                values: vec![("octaves".into(), ParamValue::Int(vec![0]))],
+            },
+            "Fout",
+        )
+    };
+    let layers = [
+        LayerSpec {
+            name: "noise".into(),
+            shader: library::get("fbm").unwrap(),
+            values: vec![],
+        },
+        source,
+        LayerSpec {
+            name: "mat".into(),
+            shader: library::get("standardsurface").unwrap(),
+            values: vec![],
+        },
+    ];
+    let conn = |sl: &str, sp: &str, dp: &str| ConnectionSpec {
+        src_layer: sl.into(),
+        src_param: sp.into(),
+        dst_layer: "mat".into(),
+        dst_param: dp.into(),
+    };
+    let conns = [
+        conn("noise", "Fout", "specular_roughness"),
+        conn("coat", out, "coat"),
+    ];
+    let build = if prune {
+        ShaderGroup::build_pruned
+    } else {
+        ShaderGroup::build
+    };
+    build(&layers, &conns, ClosureRegistry::standard()).unwrap()
+}
+
+#[test]
+fn branches_on_known_conditions_lower_only_the_arm_taken() {
+    // coat fixed: `if (coat > 0)` is decided when the group is built and only the arm
+    // taken is lowered (none at 0); fed the same value through a connection, the branch
+    // runs per shade. Both shade alike.
+    for (coat, skipped) in [(0.0, true), (0.5, false)] {
+        for prune in [false, true] {
+            let fixed = fed(
+                "standardsurface",
+                "specular_roughness",
+                vec![("coat".into(), ParamValue::Float(vec![coat]))],
+                prune,
+            );
+            let connected = coat_fed(coat, prune);
+            let (nf, nc) = (
+                fixed.layers()[1].instruction_count(),
+                connected.layers()[2].instruction_count(),
+            );
+            if skipped {
+                assert!(nf + 20 < nc, "{nf} vs {nc}");
+            }
+            for (x, y) in [(0, 0), (3, 1), (7, 7)] {
+                let sg = grid(x, y, 8, 8);
+                let (a, _) = shade(&fixed, &sg);
+                let (b, _) = shade(&connected, &sg);
+                let ca = a
+                    .arena()
+                    .describe(a.result_closure(&fixed), fixed.registry());
+                let cb = b
+                    .arena()
+                    .describe(b.result_closure(&connected), connected.registry());
+                assert_eq!(ca, cb, "coat {coat}, pruned {prune}");
+            }
+        }
+    }
+}

@@ -43,6 +43,21 @@ impl Lowerer<'_> {
         }
     }
 
+    /// Whether condition `c` is true, when it is known at build time: as `branch_unless`
+    /// reads it (an int's first value; a float's values, any not zero).
+    pub fn known_truth(&self, c: SymbolId) -> Option<bool> {
+        if !self.is_known(c) {
+            return None;
+        }
+        let s = self.slot(c);
+        let (o, n) = (s.off as usize, s.total().max(1) as usize);
+        match s.class {
+            Class::Int => Some(self.regs.i[o] != 0),
+            Class::Float => Some(self.regs.f[o..o + n].iter().any(|v| *v != 0.0)),
+            _ => None,
+        }
+    }
+
     /// The value of index `i` when it is an int known at build time and within `0..len`:
     /// an element access through it is then a copy (out of range, the access stays, to
     /// report and clamp when it runs).

@@ -50,6 +50,9 @@ pub struct Lowerer<'a> {
     pub known: std::collections::HashSet<u32>,
     /// Ops that emitted nothing because their result is known (see `fold`).
     pub folded: std::collections::HashSet<u32>,
+    /// Ops of branches that never run: the arm an `if` on a condition known at build time
+    /// does not take.
+    pub skipped: std::collections::HashSet<u32>,
     /// Parameters whose value is fixed when the group is built (instance value or literal
     /// default; no init code run, no primitive variable), by symbol index.
     pub fixed_params: std::collections::HashSet<u32>,
@@ -94,6 +97,7 @@ impl<'a> Lowerer<'a> {
             consts_s: HashMap::new(),
             known: std::collections::HashSet::new(),
             folded: std::collections::HashSet::new(),
+            skipped: std::collections::HashSet::new(),
             fixed_params: std::collections::HashSet::new(),
         }
     }
@@ -128,6 +132,7 @@ impl<'a> Lowerer<'a> {
         Folded {
             ops: self.folded,
             syms: self.known,
+            skipped: self.skipped,
         }
     }
 
@@ -219,6 +224,16 @@ impl<'a> Lowerer<'a> {
                 then_block,
                 else_block,
             } => {
+                // A condition known at build time: only the arm it takes.
+                if let Some(taken) = self.known_truth(*cond) {
+                    let (run, skip) = if taken {
+                        (then_block, else_block)
+                    } else {
+                        (else_block, then_block)
+                    };
+                    self.skipped.extend(skip.ops.start..skip.ops.end);
+                    return self.block(run);
+                }
                 let (l_else, l_end) = (self.new_label(), self.new_label());
                 self.use_params(*pc, &[*cond]);
                 self.branch_unless(*pc, *cond, l_else)?;

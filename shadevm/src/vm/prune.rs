@@ -11,7 +11,8 @@
 //! After a first lowering, what it decided at build time prunes further: an op folded to a
 //! known value needs nothing at run time, so what it reads is not made live (it is kept,
 //! emitting nothing, so the second lowering knows the same values). A closure multiplied by
-//! a known zero weight is how most dead code in a material shows up.
+//! a known zero weight is how most dead code in a material shows up. The arm an `if` on a
+//! known condition does not take is not lowered at all, and reads nothing either.
 
 use std::collections::HashSet;
 
@@ -24,6 +25,8 @@ pub struct Folded {
     pub ops: HashSet<u32>,
     /// Temporaries and locals with a known value.
     pub syms: HashSet<u32>,
+    /// Ops in the arms that conditions known at build time do not take: they never run.
+    pub skipped: HashSet<u32>,
 }
 
 fn side_effect(op: Opcode) -> bool {
@@ -56,6 +59,9 @@ pub fn live_ops(file: &OsoFile, needed: &[u32], folded: Option<&Folded>) -> Vec<
         let mut changed = false;
         for (pc, ins) in file.code.iter().enumerate() {
             let pc32 = pc as u32;
+            if folded.skipped.contains(&pc32) {
+                continue;
+            }
             let keep = live[pc]
                 || folded.ops.contains(&pc32)
                 || side_effect(ins.opcode)
