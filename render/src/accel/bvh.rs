@@ -100,6 +100,16 @@ pub(crate) struct Bvh {
     pub stack_size: usize,
 }
 
+/// Each node's place in its parent and each leaf's in its node, as `node · WIDTH + lane`
+/// (`NO_CHILD` for the root): the way up from a primitive.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Links {
+    /// Node index → where it hangs.
+    node: Vec<u32>,
+    /// Leaf (first slot / `LEAF_SIZE`) → where it hangs.
+    leaf: Vec<u32>,
+}
+
 /// The empty box: neutral for unions, hit by no ray.
 pub(crate) fn empty_box() -> Aabb {
     Aabb {
@@ -246,29 +256,75 @@ impl Bvh {
     /// Recomputes every box bottom-up from the boxes of the slots (`slot_box(slot, id)`,
     /// empty for a primitive that must not be hit). Leaf boxes are padded by `pad`.
     pub(crate) fn refit(&mut self, slot_box: impl Fn(usize, u32) -> Aabb) {
-        let order = &self.order;
         for i in (0..self.nodes.len()).rev() {
             for lane in 0..WIDTH {
-                let child = self.nodes[i].child[lane];
-                let b = if child == NO_CHILD {
-                    empty_box()
-                } else if child & LEAF != 0 {
-                    let (first, count) = leaf_range(child);
-                    let first = first as usize;
-                    let mut b = empty_box();
-                    let ids = order.get(first..first + count as usize).unwrap_or(&[]);
-                    for (k, &id) in ids.iter().enumerate() {
-                        let s = slot_box(first + k, id);
-                        b = Aabb {
-                            min: b.min.min(s.min),
-                            max: b.max.max(s.max),
-                        };
-                    }
-                    pad(b)
-                } else {
-                    self.nodes[child as usize].bounds()
-                };
+                let b = self.child_box(self.nodes[i].child[lane], &slot_box);
                 self.nodes[i].set_lane(lane, &b);
+            }
+        }
+    }
+
+    /// The box of a child reference, from its slots' boxes or its node's lanes.
+    fn child_box(&self, child: u32, slot_box: &impl Fn(usize, u32) -> Aabb) -> Aabb {
+        if child == NO_CHILD {
+            empty_box()
+        } else if child & LEAF != 0 {
+            let (first, count) = leaf_range(child);
+            let first = first as usize;
+            let ids = self.order.get(first..first + count as usize).unwrap_or(&[]);
+            let b = (ids.iter().enumerate()).fold(empty_box(), |b, (k, &id)| {
+                let s = slot_box(first + k, id);
+                Aabb {
+                    min: b.min.min(s.min),
+                    max: b.max.max(s.max),
+                }
+            });
+            pad(b)
+        } else {
+            self.nodes[child as usize].bounds()
+        }
+    }
+
+    /// Where each node and each leaf hangs, for [`Bvh::refit_slots`].
+    pub(crate) fn links(&self) -> Links {
+        let mut links = Links {
+            node: vec![NO_CHILD; self.nodes.len()],
+            leaf: vec![NO_CHILD; self.order.len().div_ceil(LEAF_SIZE)],
+        };
+        for (i, n) in self.nodes.iter().enumerate() {
+            for (lane, &child) in n.child.iter().enumerate() {
+                let at = (i * WIDTH + lane) as u32;
+                if child == NO_CHILD {
+                    continue;
+                }
+                if child & LEAF != 0 {
+                    links.leaf[leaf_range(child).0 as usize / LEAF_SIZE] = at;
+                } else {
+                    links.node[child as usize] = at;
+                }
+            }
+        }
+        links
+    }
+
+    /// [`Bvh::refit`] after only the primitives in `slots` moved: their leaves' boxes
+    /// and those of the nodes above them, a few per slot instead of the whole tree.
+    /// `links` must be this tree's.
+    pub(crate) fn refit_slots(
+        &mut self,
+        links: &Links,
+        slots: impl IntoIterator<Item = usize>,
+        slot_box: impl Fn(usize, u32) -> Aabb,
+    ) {
+        for slot in slots {
+            let Some(&(mut at)) = links.leaf.get(slot / LEAF_SIZE) else {
+                continue;
+            };
+            while at != NO_CHILD {
+                let (node, lane) = (at as usize / WIDTH, at as usize % WIDTH);
+                let b = self.child_box(self.nodes[node].child[lane], &slot_box);
+                self.nodes[node].set_lane(lane, &b);
+                at = links.node[node];
             }
         }
     }
@@ -370,6 +426,35 @@ pub(crate) mod tests {
             }
         }
         assert!(Bvh::build(&[], &[], BuildQuality::Fast).nodes.is_empty());
+    }
+
+    #[test]
+    fn refitting_the_moved_slots_equals_refitting_everything() {
+        for n in [1, 5, 300, 5000] {
+            let mut boxes = unit_boxes(n);
+            let ids: Vec<u32> = (0..n as u32).collect();
+            let mut bvh = Bvh::build(&boxes, &ids, BuildQuality::Fast);
+            bvh.refit(|_, id| boxes[id as usize]);
+            let links = bvh.links();
+            let mut moved = Vec::new();
+            for k in (0..n).step_by(7) {
+                let d = Vec3A::new(k as f32 * 0.01 - 3.0, 2.0, -(k as f32));
+                boxes[k] = Aabb {
+                    min: boxes[k].min + d,
+                    max: boxes[k].max + d,
+                };
+                moved.push(k as u32);
+            }
+            let slots = (bvh.order.iter().enumerate())
+                .filter(|(_, id)| moved.contains(id))
+                .map(|(s, _)| s);
+            let mut partial = bvh.clone();
+            partial.refit_slots(&links, slots, |_, id| boxes[id as usize]);
+            bvh.refit(|_, id| boxes[id as usize]);
+            for (a, b) in partial.nodes.iter().zip(&bvh.nodes) {
+                assert_eq!(a.b, b.b, "{n}");
+            }
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The two-level scene: a TLAS over instances, each an f64-placed shared BLAS.
 
 use super::blas::Blas;
-use super::bvh::{Bvh, NO_PRIM, empty_box};
+use super::bvh::{Bvh, Links, NO_PRIM, empty_box};
 use super::hit::Hit;
 use super::instance::{ALL_RAYS, Instance, Placed, Rejection, TLAS_MARGIN, object_org_dir};
 use super::kernel::{Dispatched, Kernel, dispatch};
@@ -28,6 +28,8 @@ pub struct Scene {
     /// Committed: instance id → ready instance, or why it is left out.
     placed: Vec<Option<Result<Placed, Rejection>>>,
     tlas: Bvh,
+    /// The TLAS's way up from an instance, for refits of a few.
+    tlas_links: Links,
     /// TLAS slot → what tracing needs of its instance, in the TLAS's leaf order (`None`
     /// for padding): a leaf's instances share cache lines, and a ray entering one reads
     /// one compact record instead of `tlas.order`, `placed` and the `Blas` behind its `Arc`.
@@ -262,8 +264,14 @@ impl Scene {
             for &id in &dirty {
                 self.refresh_hot(id);
             }
-            let placed = &self.placed;
-            self.tlas.refit(|_, id| world_box(placed, id));
+            let (placed, slot_of) = (&self.placed, &self.slot_of);
+            let slots = (dirty.iter())
+                .filter_map(|&id| slot_of.get(id as usize))
+                .filter(|&&s| s != NO_PRIM)
+                .map(|&s| s as usize);
+            // Only the paths above the moved instances: refitting the whole TLAS read
+            // every instance's box, ~1 ms for one moved instance among 10k.
+            (self.tlas).refit_slots(&self.tlas_links, slots, |_, id| world_box(placed, id));
             TlasUpdate::Refitted
         } else {
             TlasUpdate::Unchanged
@@ -304,6 +312,7 @@ impl Scene {
         self.tlas = Bvh::build(&boxes, &ids, self.quality);
         let placed = &self.placed;
         self.tlas.refit(|_, id| world_box(placed, id));
+        self.tlas_links = self.tlas.links();
         self.slot_of = vec![NO_PRIM; self.placed.len()];
         self.hot = (self.tlas.order.iter().enumerate())
             .map(|(slot, &id)| match self.placed.get(id as usize) {
