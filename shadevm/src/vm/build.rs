@@ -536,6 +536,7 @@ impl<'a> Builder<'a> {
         for l in &layers {
             let layer = &mut code[l.code.start as usize..l.code.end as usize];
             super::inst::fuse_branches(layer);
+            super::inst::fuse_copies(layer);
             super::inst::relative_jumps(layer, l.code.start);
         }
         let eager = (0..n as u32 - 1)

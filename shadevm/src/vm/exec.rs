@@ -156,6 +156,20 @@ impl ShadingContext {
                         pc = *target as usize;
                     }
                 }
+                Inst::CopyF1s(pairs) => {
+                    let f = &mut self.regs.f;
+                    for &(d, s) in pairs.iter() {
+                        f[d as usize] = f[s as usize];
+                    }
+                    pc += pairs.len() - 1;
+                }
+                Inst::CopyCs(pairs) => {
+                    let c = &mut self.regs.c;
+                    for &(d, s) in pairs.iter() {
+                        c[d as usize] = c[s as usize];
+                    }
+                    pc += pairs.len() - 1;
+                }
                 Inst::Exit => return,
                 Inst::UseParam { conn } => {
                     let c = &g.conns[*conn as usize];
@@ -432,6 +446,84 @@ mod tests {
     use super::*;
     use crate::closure::ClosureRegistry;
     use crate::vm::{NoServices, ParamValue, Value};
+
+    /// Runs of copies fused into one instruction shade as the copies one by one, in a
+    /// network (checker's st and uvw copies, fbm's loop set-up, the material's closure
+    /// assignments).
+    #[test]
+    fn fused_copies_run_as_the_copies_they_replace() {
+        use crate::vm::{ConnectionSpec, LayerSpec};
+        let lib = |n: &str| crate::library::get(n).expect("a library shader");
+        let layers = [
+            LayerSpec {
+                name: "noise".into(),
+                shader: lib("fbm"),
+                values: vec![("scale".into(), ParamValue::Float(vec![6.0]))],
+            },
+            LayerSpec {
+                name: "check".into(),
+                shader: lib("checker"),
+                values: vec![("scale".into(), ParamValue::Float(vec![16.0]))],
+            },
+            LayerSpec {
+                name: "material".into(),
+                shader: lib("standardsurface"),
+                values: vec![],
+            },
+        ];
+        let conn = |sl: &str, sp: &str, dp: &str| ConnectionSpec {
+            src_layer: sl.into(),
+            src_param: sp.into(),
+            dst_layer: "material".into(),
+            dst_param: dp.into(),
+        };
+        let conns = [
+            conn("noise", "Fout", "specular_roughness"),
+            conn("check", "Cout", "base_color"),
+        ];
+        for build in [ShaderGroup::build, ShaderGroup::build_pruned] {
+            let fused = build(&layers, &conns, ClosureRegistry::standard()).expect("builds");
+            let mut plain = fused.clone();
+            let mut runs = 0;
+            for inst in &mut plain.code {
+                *inst = match inst {
+                    Inst::CopyF1s(p) => Inst::CopyF1 {
+                        dst: p[0].0,
+                        src: p[0].1,
+                    },
+                    Inst::CopyCs(p) => Inst::CopyC {
+                        dst: p[0].0,
+                        src: p[0].1,
+                        n: 1,
+                    },
+                    _ => continue,
+                };
+                runs += 1;
+            }
+            assert!(runs >= 3, "{runs} runs");
+            let mut ctx = ShadingContext::new();
+            for k in 0..40 {
+                let t = k as f32 * 0.173;
+                let sg = ShaderGlobals {
+                    p: crate::noise::Dual2::<glam::Vec3>::constant(glam::Vec3::new(
+                        t.sin(),
+                        t.cos(),
+                        0.3 * t,
+                    )),
+                    u: crate::noise::Dual2::<f32>::constant(t.fract()),
+                    v: crate::noise::Dual2::<f32>::constant((0.37 * t).fract()),
+                    ..ShaderGlobals::default()
+                };
+                // Lobes by Debug: floats printed to round trip, so equal text is equal bits.
+                let mut out = |g: &ShaderGroup| {
+                    ctx.execute(g, &sg, &NoServices);
+                    let flat = ctx.arena().flatten(ctx.result_closure(g), g.registry());
+                    format!("{:?}", flat.lobes)
+                };
+                assert_eq!(out(&fused), out(&plain), "point {k}");
+            }
+        }
+    }
 
     /// A group whose compares and branches run fused shades as the same code with the
     /// compare and the `JumpIfZero` run one after the other.

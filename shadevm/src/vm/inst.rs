@@ -379,6 +379,12 @@ pub enum Inst {
         b: u32,
         target: u32,
     },
+    /// A run of [`CopyF1`](Inst::CopyF1) (`(dst, src)` each, in order) as one instruction
+    /// ([`fuse_copies`]); the run's other copies keep their slots, for jumps that land on
+    /// them, and this jumps past them.
+    CopyF1s(Box<[(u32, u32)]>),
+    /// A run of one-closure [`CopyC`](Inst::CopyC), as [`CopyF1s`](Inst::CopyF1s).
+    CopyCs(Box<[(u32, u32)]>),
     CmpI {
         op: Cmp,
         dst: u32,
@@ -720,5 +726,34 @@ pub(crate) fn fuse_branches(code: &mut [Inst]) {
             _ => continue,
         };
         code[i - 1] = fused;
+    }
+}
+
+/// Makes each run of two or more one-value float copies, and each of one-closure copies,
+/// one instruction ([`Inst::CopyF1s`], [`Inst::CopyCs`]): OSL's assignments, function
+/// results and constructors leave such runs, each copy a dispatch. `code` is one layer's
+/// instructions; indices stay as they were.
+pub(crate) fn fuse_copies(code: &mut [Inst]) {
+    let f1 = |i: &Inst| match *i {
+        Inst::CopyF1 { dst, src } => Some((dst, src)),
+        _ => None,
+    };
+    let c1 = |i: &Inst| match *i {
+        Inst::CopyC { dst, src, n: 1 } => Some((dst, src)),
+        _ => None,
+    };
+    let mut i = 0;
+    while i < code.len() {
+        let run = |pick: &dyn Fn(&Inst) -> Option<(u32, u32)>| -> Vec<(u32, u32)> {
+            code[i..].iter().map_while(pick).collect()
+        };
+        let (floats, closures) = (run(&f1), run(&c1));
+        let n = floats.len().max(closures.len());
+        if floats.len() >= 2 {
+            code[i] = Inst::CopyF1s(floats.into_boxed_slice());
+        } else if closures.len() >= 2 {
+            code[i] = Inst::CopyCs(closures.into_boxed_slice());
+        }
+        i += n.max(1);
     }
 }
