@@ -156,19 +156,19 @@ impl ShadingContext {
                         pc = *target as usize;
                     }
                 }
-                Inst::CopyF1s(pairs) => {
+                Inst::CopyF1s { pairs, skip } => {
                     let f = &mut self.regs.f;
                     for &(d, s) in pairs.iter() {
                         f[d as usize] = f[s as usize];
                     }
-                    pc += pairs.len() - 1;
+                    pc += *skip as usize;
                 }
-                Inst::CopyCs(pairs) => {
+                Inst::CopyCs { pairs, skip } => {
                     let c = &mut self.regs.c;
                     for &(d, s) in pairs.iter() {
                         c[d as usize] = c[s as usize];
                     }
-                    pc += pairs.len() - 1;
+                    pc += *skip as usize;
                 }
                 Inst::Exit => return,
                 Inst::UseParam { conn } => {
@@ -483,25 +483,38 @@ mod tests {
         ];
         for build in [ShaderGroup::build, ShaderGroup::build_pruned] {
             let fused = build(&layers, &conns, ClosureRegistry::standard()).expect("builds");
+            // Unfused: each run keeps only its first instruction's copies and skips
+            // nothing, so the copies after it run from their own slots.
             let mut plain = fused.clone();
             let mut runs = 0;
-            for inst in &mut plain.code {
-                *inst = match inst {
-                    Inst::CopyF1s(p) => Inst::CopyF1 {
-                        dst: p[0].0,
-                        src: p[0].1,
-                    },
-                    Inst::CopyCs(p) => Inst::CopyC {
-                        dst: p[0].0,
-                        src: p[0].1,
-                        n: 1,
-                    },
+            let width = |i: &Inst| match i {
+                Inst::CopyF3 { .. } => 3,
+                _ => 1,
+            };
+            for k in 0..plain.code.len() {
+                let (pairs, skip) = match &plain.code[k] {
+                    Inst::CopyF1s { pairs, skip } | Inst::CopyCs { pairs, skip } => {
+                        (pairs.clone(), *skip as usize)
+                    }
                     _ => continue,
+                };
+                let rest: usize = plain.code[k + 1..=k + skip].iter().map(width).sum();
+                let first: Box<[(u32, u32)]> = pairs[..pairs.len() - rest].into();
+                plain.code[k] = match plain.code[k] {
+                    Inst::CopyF1s { .. } => Inst::CopyF1s {
+                        pairs: first,
+                        skip: 0,
+                    },
+                    _ => Inst::CopyCs {
+                        pairs: first,
+                        skip: 0,
+                    },
                 };
                 runs += 1;
             }
             assert!(runs >= 3, "{runs} runs");
             let mut ctx = ShadingContext::new();
+            let mut diffuse = 0;
             for k in 0..40 {
                 let t = k as f32 * 0.173;
                 let sg = ShaderGlobals {
@@ -510,6 +523,10 @@ mod tests {
                         t.cos(),
                         0.3 * t,
                     )),
+                    // Seen obliquely, so the base colour (the checker) weights a lobe.
+                    i: crate::noise::Dual2::<glam::Vec3>::constant(
+                        glam::Vec3::new(0.3, 0.2, -1.0).normalize(),
+                    ),
                     u: crate::noise::Dual2::<f32>::constant(t.fract()),
                     v: crate::noise::Dual2::<f32>::constant((0.37 * t).fract()),
                     ..ShaderGlobals::default()
@@ -520,8 +537,12 @@ mod tests {
                     let flat = ctx.arena().flatten(ctx.result_closure(g), g.registry());
                     format!("{:?}", flat.lobes)
                 };
-                assert_eq!(out(&fused), out(&plain), "point {k}");
+                let lobes = out(&fused);
+                // On the checker's color1 cells the base colour weights a diffuse lobe.
+                diffuse += lobes.contains("Diffuse") as u32;
+                assert_eq!(lobes, out(&plain), "point {k}");
             }
+            assert!(diffuse > 5, "{diffuse} points with a diffuse lobe");
         }
     }
 

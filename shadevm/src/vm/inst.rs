@@ -379,12 +379,21 @@ pub enum Inst {
         b: u32,
         target: u32,
     },
-    /// A run of [`CopyF1`](Inst::CopyF1) (`(dst, src)` each, in order) as one instruction
+    /// A run of [`CopyF1`](Inst::CopyF1) and [`CopyF3`](Inst::CopyF3) (`(dst, src)` each, in
+    /// order) as one instruction
     /// ([`fuse_copies`]); the run's other copies keep their slots, for jumps that land on
     /// them, and this jumps past them.
-    CopyF1s(Box<[(u32, u32)]>),
+    CopyF1s {
+        pairs: Box<[(u32, u32)]>,
+        /// The instructions after this one that the run covers (a three-value copy is
+        /// three pairs).
+        skip: u32,
+    },
     /// A run of one-closure [`CopyC`](Inst::CopyC), as [`CopyF1s`](Inst::CopyF1s).
-    CopyCs(Box<[(u32, u32)]>),
+    CopyCs {
+        pairs: Box<[(u32, u32)]>,
+        skip: u32,
+    },
     CmpI {
         op: Cmp,
         dst: u32,
@@ -734,26 +743,37 @@ pub(crate) fn fuse_branches(code: &mut [Inst]) {
 /// results and constructors leave such runs, each copy a dispatch. `code` is one layer's
 /// instructions; indices stay as they were.
 pub(crate) fn fuse_copies(code: &mut [Inst]) {
+    type Pick = dyn Fn(&Inst) -> Option<Vec<(u32, u32)>>;
+    // A three-value copy is three one-value copies in order, as it runs them.
     let f1 = |i: &Inst| match *i {
-        Inst::CopyF1 { dst, src } => Some((dst, src)),
+        Inst::CopyF1 { dst, src } => Some(vec![(dst, src)]),
+        Inst::CopyF3 { dst, src } => Some((0..3).map(|k| (dst + k, src.at(k) as u32)).collect()),
         _ => None,
     };
     let c1 = |i: &Inst| match *i {
-        Inst::CopyC { dst, src, n: 1 } => Some((dst, src)),
+        Inst::CopyC { dst, src, n: 1 } => Some(vec![(dst, src)]),
         _ => None,
     };
     let mut i = 0;
     while i < code.len() {
-        let run = |pick: &dyn Fn(&Inst) -> Option<(u32, u32)>| -> Vec<(u32, u32)> {
-            code[i..].iter().map_while(pick).collect()
+        // The copies of the run from `i`: how many instructions, and their (dst, src).
+        let run = |pick: &Pick| {
+            let parts: Vec<_> = code[i..].iter().map_while(pick).collect();
+            (parts.len(), parts.concat())
         };
-        let (floats, closures) = (run(&f1), run(&c1));
-        let n = floats.len().max(closures.len());
-        if floats.len() >= 2 {
-            code[i] = Inst::CopyF1s(floats.into_boxed_slice());
-        } else if closures.len() >= 2 {
-            code[i] = Inst::CopyCs(closures.into_boxed_slice());
+        let ((nf, floats), (nc, closures)) = (run(&f1), run(&c1));
+        // Each instruction but the first is skipped: the fused one stands for `n`.
+        if nf >= 2 {
+            code[i] = Inst::CopyF1s {
+                pairs: floats.into_boxed_slice(),
+                skip: nf as u32 - 1,
+            };
+        } else if nc >= 2 {
+            code[i] = Inst::CopyCs {
+                pairs: closures.into_boxed_slice(),
+                skip: nc as u32 - 1,
+            };
         }
-        i += n.max(1);
+        i += nf.max(nc).max(1);
     }
 }
