@@ -481,7 +481,12 @@ mod tests {
             conn("noise", "Fout", "specular_roughness"),
             conn("check", "Cout", "base_color"),
         ];
-        for build in [ShaderGroup::build, ShaderGroup::build_pruned] {
+        for pruned in [false, true] {
+            let build = if pruned {
+                ShaderGroup::build_pruned
+            } else {
+                ShaderGroup::build
+            };
             let fused = build(&layers, &conns, ClosureRegistry::standard()).expect("builds");
             // Unfused: each run keeps only its first instruction's copies and skips
             // nothing, so the copies after it run from their own slots.
@@ -513,6 +518,15 @@ mod tests {
                 runs += 1;
             }
             assert!(runs >= 3, "{runs} runs");
+            // transmission_lobe's `if (alpha > 0)` has both arms pruned (transmission is 0):
+            // its condition is not computed either, so no compare is left unfused.
+            if pruned {
+                assert!(
+                    !fused.code.iter().any(|i| matches!(i, Inst::CmpF1 { .. })),
+                    "{:?}",
+                    fused.code
+                );
+            }
             let mut ctx = ShadingContext::new();
             let mut diffuse = 0;
             for k in 0..40 {

@@ -11,7 +11,7 @@ use super::prune::Folded;
 use super::strings::StringTable;
 use crate::closure::ClosureRegistry;
 use crate::oso::BaseType;
-use crate::oso::{Block, LoopKind, Node, OsoFile, Symbol, SymbolId};
+use crate::oso::{Block, LoopKind, Node, OsoFile, SymKind, Symbol, SymbolId};
 
 type Label = usize;
 
@@ -53,6 +53,11 @@ pub struct Lowerer<'a> {
     /// Ops of branches that never run: the arm an `if` on a condition known at build time
     /// does not take.
     pub skipped: std::collections::HashSet<u32>,
+    /// The last op lowered and where its code starts and ends.
+    last_op: Option<(u32, usize, usize)>,
+    /// By the position of an `if`'s jump: where the code computing only its condition
+    /// starts (see `Node::If`).
+    cond_code: HashMap<usize, usize>,
     /// Parameters whose value is fixed when the group is built (instance value or literal
     /// default; no init code run, no primitive variable), by symbol index.
     pub fixed_params: std::collections::HashSet<u32>,
@@ -98,6 +103,8 @@ impl<'a> Lowerer<'a> {
             known: std::collections::HashSet::new(),
             folded: std::collections::HashSet::new(),
             skipped: std::collections::HashSet::new(),
+            last_op: None,
+            cond_code: HashMap::new(),
             fixed_params: std::collections::HashSet::new(),
         }
     }
@@ -169,7 +176,26 @@ impl<'a> Lowerer<'a> {
         for l in self.labels.iter_mut().filter(|l| **l == Some(end as u32)) {
             *l = Some(at as u32);
         }
+        // A branch's condition, computed only for it, goes too.
+        if let Some(start) = self.cond_code.remove(&at)
+            && self.patches.last().is_none_or(|&(p, _)| p < start)
+        {
+            self.truncate_to(start);
+        }
+        self.cond_code.retain(|&p, _| p < self.code.len());
         true
+    }
+
+    /// Drops the code from `at` on, which holds no jump, moving the labels placed there
+    /// to `at`.
+    fn truncate_to(&mut self, at: usize) {
+        debug_assert!(self.patches.iter().all(|&(p, _)| p < at));
+        self.code.truncate(at);
+        for l in self.labels.iter_mut().flatten() {
+            if *l as usize > at {
+                *l = at as u32;
+            }
+        }
     }
 
     fn jump_if_zero(&mut self, cond: u32, l: Label) {
@@ -216,7 +242,10 @@ impl<'a> Lowerer<'a> {
                 if self.live.as_ref().is_some_and(|l| !l[*pc as usize]) {
                     return Ok(());
                 }
-                self.op(*pc)
+                let start = self.code.len();
+                self.op(*pc)?;
+                self.last_op = Some((*pc, start, self.code.len()));
+                Ok(())
             }
             Node::If {
                 pc,
@@ -234,9 +263,43 @@ impl<'a> Lowerer<'a> {
                     self.skipped.extend(skip.ops.start..skip.ops.end);
                     return self.block(run);
                 }
+                let before = self.code.len();
+                // The op just before that computed the condition, if it emitted the code
+                // right before this.
+                let cond_op = self
+                    .last_op
+                    .filter(|&(p, _, end)| p + 1 == *pc && end == before);
                 let (l_else, l_end) = (self.new_label(), self.new_label());
                 self.use_params(*pc, &[*cond]);
                 self.branch_unless(*pc, *cond, l_else)?;
+                let branch_end = self.code.len();
+                // When both arms come out empty, the branch's jump is dropped as a jump to
+                // the next instruction (maybe only once the function's end is placed): then
+                // its condition's code goes with it, if nothing else reads the condition.
+                if branch_end > before
+                    && self.code[before..branch_end - 1]
+                        .iter()
+                        .all(super::exec_pure::is_pure)
+                {
+                    let sym = self.sym(*cond);
+                    let only_here = sym.kind == SymKind::Temp
+                        && sym.read.is_some_and(|r| r.first == *pc && r.last == *pc)
+                        && sym
+                            .write
+                            .is_some_and(|w| w.first + 1 == *pc && w.last + 1 == *pc);
+                    let start = match cond_op {
+                        Some((_, start, _))
+                            if only_here
+                                && self.code[start..before]
+                                    .iter()
+                                    .all(super::exec_pure::is_pure) =>
+                        {
+                            start
+                        }
+                        _ => before,
+                    };
+                    self.cond_code.insert(branch_end - 1, start);
+                }
                 self.block(then_block)?;
                 if !else_block.nodes.is_empty() {
                     self.jump(l_end);
