@@ -170,6 +170,17 @@ impl ShadingContext {
                     }
                     pc += *skip as usize;
                 }
+                Inst::IBinaryJump {
+                    f,
+                    dst,
+                    a,
+                    b,
+                    target,
+                } => {
+                    let r = &mut self.regs.i;
+                    r[*dst as usize] = super::exec_pure::int_op(*f, r[*a as usize], r[*b as usize]);
+                    pc = *target as usize;
+                }
                 Inst::Exit => return,
                 Inst::UseParam { conn } => {
                     let c = &g.conns[*conn as usize];
@@ -577,11 +588,15 @@ mod tests {
                 *inst = match *inst {
                     Inst::BranchCmpI { op, dst, a, b, .. } => Inst::CmpI { op, dst, a, b },
                     Inst::BranchCmpF1 { op, dst, a, b, .. } => Inst::CmpF1 { op, dst, a, b },
+                    Inst::IBinaryJump { f, dst, a, b, .. } => Inst::IBinary { f, dst, a, b },
                     _ => continue,
                 };
                 n += 1;
             }
-            assert!(n >= 2, "the loop's and the if's conditions are fused");
+            assert!(
+                n >= 3,
+                "the loop's step and jump, its and the if's conditions are fused"
+            );
             let mut ctx = ShadingContext::new();
             for k in 0..50 {
                 let sg = ShaderGlobals {

@@ -337,6 +337,15 @@ pub enum Inst {
         a: u32,
         b: u32,
     },
+    /// [`IBinary`](Inst::IBinary) followed by a [`Jump`](Inst::Jump) to `target` (a loop's
+    /// step and its jump back), fused by [`fuse_branches`]; the jump keeps its slot.
+    IBinaryJump {
+        f: IOp,
+        dst: u32,
+        a: u32,
+        b: u32,
+        target: u32,
+    },
     IntToFloat {
         dst: F,
         src: u32,
@@ -700,6 +709,7 @@ pub(crate) fn relative_jumps(code: &mut [Inst], start: u32) {
     for inst in code {
         match inst {
             Inst::Jump(t)
+            | Inst::IBinaryJump { target: t, .. }
             | Inst::JumpIfZero { target: t, .. }
             | Inst::BranchCmpI { target: t, .. }
             | Inst::BranchCmpF1 { target: t, .. } => *t -= start,
@@ -709,11 +719,22 @@ pub(crate) fn relative_jumps(code: &mut [Inst], start: u32) {
 }
 
 /// Fuses each one-value compare with the `JumpIfZero` on its result that follows it (a
-/// loop's or an `if`'s condition) into one instruction, so the pair costs one dispatch.
+/// loop's or an `if`'s condition) into one instruction, so the pair costs one dispatch; and
+/// an int operation followed by a jump (a loop's step and its jump back).
 /// Every instruction keeps its index: the `JumpIfZero` stays in place for jumps that land
 /// on it, and the fused compare jumps past it. `code` is one layer's instructions.
 pub(crate) fn fuse_branches(code: &mut [Inst]) {
     for i in 1..code.len() {
+        if let (Inst::IBinary { f, dst, a, b }, Inst::Jump(target)) = (&code[i - 1], &code[i]) {
+            code[i - 1] = Inst::IBinaryJump {
+                f: *f,
+                dst: *dst,
+                a: *a,
+                b: *b,
+                target: *target,
+            };
+            continue;
+        }
         let Inst::JumpIfZero { cond, target } = code[i] else {
             continue;
         };
