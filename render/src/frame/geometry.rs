@@ -80,14 +80,17 @@ fn primvar(
         },
         _ => None,
     };
-    let p = OwnedPrimvar {
+    let mut p = OwnedPrimvar {
         data: data.clone(),
         components,
         indices,
         class: flags_class(arg.flags()),
     };
     match Primvar::new(&p.data, components, p.indices.as_deref(), mesh, p.class) {
-        Ok(_) => Ok(Some(p)),
+        Ok(view) => {
+            p.class = Some(view.class());
+            Ok(Some(p))
+        }
         Err(e) => Err(format!("\"{name}\": {e:?}")),
     }
 }

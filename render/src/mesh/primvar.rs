@@ -171,28 +171,41 @@ impl<'a> Primvar<'a> {
         self.value(item)
     }
 
+    /// The values corners 0, 1 and 2 of `triangle` read (one value thrice for constant
+    /// and per-face primvars).
+    pub fn corners(&self, mesh: &TriMesh, triangle: usize) -> Option<[&'a [f32]; 3]> {
+        if matches!(self.class, PrimvarClass::Constant | PrimvarClass::PerFace) {
+            let a = self.corner_value(mesh, triangle, 0)?;
+            return Some([a; 3]);
+        }
+        Some([
+            self.corner_value(mesh, triangle, 0)?,
+            self.corner_value(mesh, triangle, 1)?,
+            self.corner_value(mesh, triangle, 2)?,
+        ])
+    }
+
     /// The value at the hit `(u, v)` of `triangle` (weights `1 − u − v`, `u`, `v` for its
     /// corners) into `out[..components]`. False, with `out` untouched, when the triangle,
     /// an index or `out` is out of range.
     pub fn eval(&self, mesh: &TriMesh, triangle: usize, u: f32, v: f32, out: &mut [f32]) -> bool {
+        match self.corners(mesh, triangle) {
+            Some(c) => self.eval_corners(&c, u, v, out),
+            None => false,
+        }
+    }
+
+    /// [`Primvar::eval`] from the triangle's [`Primvar::corners`].
+    pub fn eval_corners(&self, c: &[&[f32]; 3], u: f32, v: f32, out: &mut [f32]) -> bool {
         let Some(out) = out.get_mut(..self.components) else {
             return false;
         };
+        let [a, b, c] = *c;
         if matches!(self.class, PrimvarClass::Constant | PrimvarClass::PerFace) {
             // One value for the whole triangle: copied, so it stays bit-exact.
-            let Some(a) = self.corner_value(mesh, triangle, 0) else {
-                return false;
-            };
             out.copy_from_slice(a);
             return true;
         }
-        let (Some(a), Some(b), Some(c)) = (
-            self.corner_value(mesh, triangle, 0),
-            self.corner_value(mesh, triangle, 1),
-            self.corner_value(mesh, triangle, 2),
-        ) else {
-            return false;
-        };
         let w = 1.0 - u - v;
         for k in 0..self.components {
             out[k] = w * a[k] + u * b[k] + v * c[k];

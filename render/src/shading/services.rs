@@ -84,31 +84,27 @@ impl HitServices<'_> {
             return Some(false);
         }
         let b = self.bary;
-        // Values at the hit and one barycentric step away in x and y, on the stack: this
-        // runs for every `getattribute` of every shade.
-        let at = |u: f32, v: f32, out: &mut [f32; MAX_COMPONENTS]| {
-            view.eval(&p.mesh, b.triangle, u, v, &mut out[..n])
-        };
         let (lo, hi) = match index {
             Some(i) if i < n => (i, i + 1),
             Some(_) => return Some(false),
             None => (0, n),
         };
+        // The three corners once, for the value and both derivatives: this runs for every
+        // `getattribute` of every shade.
+        let corners = view.corners(&p.mesh, b.triangle)?;
         let mut value = [0.0f32; MAX_COMPONENTS];
-        if !at(b.u, b.v, &mut value) {
+        if !view.eval_corners(&corners, b.u, b.v, &mut value[..n]) {
             return None;
         }
-        let val = &value[lo..hi];
-        fill(dst, val);
-        // Linear interpolation: the derivative is the change over the barycentric step.
+        fill(dst, &value[lo..hi]);
+        let [c0, c1, c2] = corners;
+        // Linear interpolation: the derivative is the barycentric step times the edges,
+        // exactly zero for a primvar constant over the triangle.
         for (d, (du, dv)) in [(dx, (b.dudx, b.dvdx)), (dy, (b.dudy, b.dvdy))] {
             let Some(d) = d else { continue };
-            let mut step = [0.0f32; MAX_COMPONENTS];
             let mut diff = [0.0f32; MAX_COMPONENTS];
-            if at(b.u + du, b.v + dv, &mut step) {
-                for k in lo..hi {
-                    diff[k - lo] = step[k] - value[k];
-                }
+            for k in lo..hi {
+                diff[k - lo] = du * (c1[k] - c0[k]) + dv * (c2[k] - c0[k]);
             }
             fill(d, &diff[..hi - lo]);
         }
