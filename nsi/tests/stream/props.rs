@@ -518,11 +518,24 @@ fn check_any_input(input: &[u8], seed: u64) -> Result<(), TestCaseError> {
     let _ = whole.codes();
     let trickled = read_trickle(input, seed);
     let io_error = |o: &Out| o.diags.last().is_some_and(|d| d.code == Code::IO);
+    // An error that ends the read: the I/O error, or an inflated prefix that spells a
+    // format the reader does not take (the binary stream's 0xcc).
+    let ended = |o: &Out| {
+        o.diags
+            .last()
+            .is_some_and(|d| d.code == Code::IO || d.code == Code::UNSUPPORTED_FORMAT)
+    };
     if io_error(&whole) || io_error(&trickled) {
         // A corrupt gzip member. The decoder drops what it inflated in the read call that
         // found the corruption, so how much comes out before the error depends on the
-        // read sizes; both reads must report it last.
-        prop_assert!(io_error(&whole) && io_error(&trickled));
+        // read sizes: one read may stop on what the other never saw (its first inflated
+        // bytes), but both must end on an error that stops reading.
+        prop_assert!(
+            ended(&whole) && ended(&trickled),
+            "{:?}\n{:?}",
+            whole.diags,
+            trickled.diags
+        );
     } else {
         assert_same(&whole, &trickled);
     }
