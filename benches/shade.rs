@@ -16,6 +16,8 @@
 //! Run: `cargo bench --bench shade`. Prints the rates and the ratio (best of 5), then
 //! criterion's figures.
 
+#[path = "common/shade_network.rs"]
+mod shade_network;
 #[path = "common/terrain.rs"]
 mod terrain;
 
@@ -26,13 +28,11 @@ use nodal_nsi::{Arg, Command, CommandSink, Diagnostic, Report, Type};
 use nodal_render::accel::{ALL_RAYS, Blas, BuildQuality, Hit, Instance, Ray, Scene};
 use nodal_render::frame::geometry::{Prepared, prepare};
 use nodal_render::shading::{Barycentric, HitServices, ShaderLog, Spaces};
-use nodal_shadevm::closure::{ClosureRegistry, Flattened};
+use nodal_shadevm::closure::Flattened;
 use nodal_shadevm::noise::Dual2;
 use nodal_shadevm::texture::TextureSystem;
-use nodal_shadevm::vm::{
-    ConnectionSpec, LayerSpec, MessageKind, ParamValue, ShaderGlobals, ShaderGroup, ShadingContext,
-    ray,
-};
+use nodal_shadevm::vm::{MessageKind, ShaderGlobals, ShaderGroup, ShadingContext, ray};
+use shade_network::network;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use terrain::{EYE, camera, points, tile_order, triangles};
@@ -208,52 +208,6 @@ fn point(p: &Prepared, hit: &Hit, r: &Ray, dx: DVec3, dy: DVec3) -> Point {
             dvdy,
         },
     }
-}
-
-/// fbm → standardsurface.specular_roughness, checker → standardsurface.base_color.
-fn network() -> ShaderGroup {
-    let lib = |n: &str| nodal_shadevm::library::get(n).expect("a library shader");
-    let layers = [
-        LayerSpec {
-            name: "noise".into(),
-            shader: lib("fbm"),
-            values: vec![
-                ("scale".into(), ParamValue::Float(vec![6.0])),
-                ("octaves".into(), ParamValue::Int(vec![4])),
-            ],
-        },
-        LayerSpec {
-            name: "check".into(),
-            shader: lib("checker"),
-            values: vec![
-                ("scale".into(), ParamValue::Float(vec![16.0])),
-                ("color1".into(), ParamValue::Float(vec![0.8, 0.2, 0.1])),
-                ("color2".into(), ParamValue::Float(vec![0.9, 0.9, 0.85])),
-            ],
-        },
-        LayerSpec {
-            name: "material".into(),
-            shader: lib("standardsurface"),
-            values: vec![("coat".into(), ParamValue::Float(vec![0.0]))],
-        },
-    ];
-    let conn = |sl: &str, sp: &str, dl: &str, dp: &str| ConnectionSpec {
-        src_layer: sl.into(),
-        src_param: sp.into(),
-        dst_layer: dl.into(),
-        dst_param: dp.into(),
-    };
-    let group = ShaderGroup::build_pruned(
-        &layers,
-        &[
-            conn("noise", "Fout", "material", "specular_roughness"),
-            conn("check", "Cout", "material", "base_color"),
-        ],
-        ClosureRegistry::standard(),
-    )
-    .expect("the network builds");
-    assert!(group.warnings().is_empty(), "{:?}", group.warnings());
-    group
 }
 
 struct Shader<'a> {

@@ -8,13 +8,14 @@
 //! Prints the instruction count, the time per point and a checksum of the flattened lobes.
 //! The argument is the number of points (default 40000).
 
+#[path = "../../benches/common/shade_network.rs"]
+mod shade_network;
+
 use glam::Vec3;
-use nodal_shadevm::closure::{ClosureRegistry, Flattened};
+use nodal_shadevm::closure::Flattened;
 use nodal_shadevm::noise::Dual2;
-use nodal_shadevm::vm::{
-    AttrDest, ConnectionSpec, LayerSpec, ParamValue, ShaderGlobals, ShaderGroup, ShadingContext,
-    ray,
-};
+use nodal_shadevm::vm::{AttrDest, ShaderGlobals, ShadingContext, ray};
+use shade_network::network;
 use std::time::Instant;
 
 /// Answers `st` (float[2], with partials) from the point's (u, v).
@@ -50,49 +51,6 @@ impl nodal_shadevm::vm::Services for StServices {
         }
         true
     }
-}
-
-fn network() -> ShaderGroup {
-    let lib = |n: &str| nodal_shadevm::library::get(n).expect("a library shader");
-    let layers = [
-        LayerSpec {
-            name: "noise".into(),
-            shader: lib("fbm"),
-            values: vec![
-                ("scale".into(), ParamValue::Float(vec![6.0])),
-                ("octaves".into(), ParamValue::Int(vec![4])),
-            ],
-        },
-        LayerSpec {
-            name: "check".into(),
-            shader: lib("checker"),
-            values: vec![
-                ("scale".into(), ParamValue::Float(vec![16.0])),
-                ("color1".into(), ParamValue::Float(vec![0.8, 0.2, 0.1])),
-                ("color2".into(), ParamValue::Float(vec![0.9, 0.9, 0.85])),
-            ],
-        },
-        LayerSpec {
-            name: "material".into(),
-            shader: lib("standardsurface"),
-            values: vec![("coat".into(), ParamValue::Float(vec![0.0]))],
-        },
-    ];
-    let conn = |sl: &str, sp: &str, dl: &str, dp: &str| ConnectionSpec {
-        src_layer: sl.into(),
-        src_param: sp.into(),
-        dst_layer: dl.into(),
-        dst_param: dp.into(),
-    };
-    ShaderGroup::build_pruned(
-        &layers,
-        &[
-            conn("noise", "Fout", "material", "specular_roughness"),
-            conn("check", "Cout", "material", "base_color"),
-        ],
-        ClosureRegistry::standard(),
-    )
-    .expect("the network builds")
 }
 
 /// A wavy surface over [-1, 1]² seen from above, `n`×`n` points.

@@ -156,7 +156,9 @@ impl Flattened {
         if n < max_lobes {
             return;
         }
-        let lobe = self.lobes.pop().expect("pushed above");
+        let Some(lobe) = self.lobes.pop() else {
+            return;
+        };
         self.unknown.dropped_lobes += 1;
         let strength = |w: Vec3| w.abs().element_sum();
         let weakest = self
