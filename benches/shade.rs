@@ -1,8 +1,9 @@
 //! `shade`: shaded points per second of the OSL VM on a 3-layer network — `fbm.Fout →
 //! standardsurface.specular_roughness`, `checker.Cout → standardsurface.base_color`, built
 //! with `ShaderGroup::build` from the library masters — single thread, on the primary hits
-//! of a real frame, against the cost of intersecting those same primary rays, measured in
-//! the same run.
+//! of a real frame, against the cost of intersecting those same primary rays (the closest
+//! hit's ids, barycentrics and distance; the surface at the hit, which shading needs, is
+//! printed too but counted on neither side), measured in the same run.
 //!
 //! The scene is `trace`'s displaced grid (1,002,528 triangles, here made through the engine
 //! as an NSI mesh with a per-vertex `st`, so the checker reads a real primvar), seen by a
@@ -285,7 +286,7 @@ fn setup() -> Setup {
     let mut hit_rays = Vec::new();
     for (r, dx, dy) in &cam {
         if let Some(h) = scene.intersect(r) {
-            points.push(point(&prepared, &h, r, *dx, *dy));
+            points.push(point(&prepared, &h.surface(), r, *dx, *dy));
             hit_rays.push(*r);
         }
     }
@@ -316,6 +317,13 @@ fn summary(s: &Setup) {
         hit_rays
             .iter()
             .filter(|r| scene.intersect(r).is_some())
+            .count()
+    });
+    let (tsurf, _) = best_of(5, || {
+        hit_rays
+            .iter()
+            .filter_map(|r| scene.intersect(r))
+            .map(|h| std::hint::black_box(h.surface()))
             .count()
     });
     let mut sh = Shader {
@@ -352,6 +360,12 @@ fn summary(s: &Setup) {
         "intersect the primary rays that hit",
         rate(hit_rays.len(), ti) / 1e6,
         per_ray * 1e6
+    );
+    println!(
+        "{:<44} {:>12.2} M {:>9.3} µs",
+        "  the same, with the surface at each hit",
+        rate(hit_rays.len(), tsurf) / 1e6,
+        tsurf.as_secs_f64() / hit_rays.len() as f64 * 1e6
     );
     println!(
         "{:<44} {:>12.3} M {:>9.3} µs",

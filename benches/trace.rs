@@ -2,10 +2,12 @@
 //! grid of 1,002,528 triangles, on 1 and 2 threads.
 //!
 //! Rays are a 1024×1024 pinhole camera's, traced through the whole two-level scene (TLAS,
-//! f64 instance transform, BLAS, hit assembly), either in tile order (16×16 tiles, the way
-//! the renderer traces: coherent) or the same rays shuffled. For reference the table also
-//! traces obvhs's own BVH2 and CWBVH (Möller–Trumbore, not watertight, one level) on the
-//! same rays.
+//! f64 instance transform, BLAS) to the closest hit's ids, barycentrics and distance (what
+//! Embree's `rtcIntersect` returns), either in tile order (16×16 tiles, the way the
+//! renderer traces: coherent) or the same rays shuffled. A row "+ surface" also computes
+//! each hit's surface (f64 point, unit normals, spawn offset), as shading does, to show what
+//! that costs. For reference the table also traces obvhs's own BVH2 and CWBVH
+//! (Möller–Trumbore, not watertight, one level) on the same rays.
 //!
 //! Run: `cargo bench --bench trace`. It first prints one table (each cell the best of 3
 //! runs, measured in this run), then criterion's figures.
@@ -75,6 +77,18 @@ fn scene(blas: Arc<Blas>, quality: BuildQuality) -> Scene {
 fn trace(scene: &Scene, rays: &[Ray]) -> usize {
     rays.par_chunks((TILE * TILE) as usize)
         .map(|c| c.iter().filter(|r| scene.intersect(r).is_some()).count())
+        .sum()
+}
+
+/// [`trace`], with the surface at each hit.
+fn trace_surfaces(scene: &Scene, rays: &[Ray]) -> usize {
+    rays.par_chunks((TILE * TILE) as usize)
+        .map(|c| {
+            c.iter()
+                .filter_map(|r| scene.intersect(r))
+                .map(|h| std::hint::black_box(h.surface()))
+                .count()
+        })
         .sum()
 }
 
@@ -225,6 +239,8 @@ fn summary() {
         let s = scene(blas[k].clone(), BuildQuality::Fast);
         row(name, &|rs| trace(&s, rs));
     }
+    let s = scene(blas[3].clone(), BuildQuality::Fast);
+    row("nodal BVH8, High, + surface", &|rs| trace_surfaces(&s, rs));
     for (cw, name) in [
         (false, "obvhs BVH2 medium (reference)"),
         (true, "obvhs CWBVH medium (reference)"),

@@ -88,7 +88,7 @@ fn reference(world: &World, ray: &Ray) -> Option<RefHit> {
 /// The scene's answer must be the brute-force closest hit, bit for bit: same `t` (ties
 /// may be broken either way) and the same hit data; `occluded` must agree.
 fn check_ray(scene: &Scene, ray: &Ray) -> Result<Option<Hit>, TestCaseError> {
-    let hit = scene.intersect(ray);
+    let hit = scene.intersect(ray).map(|h| h.surface());
     let all = scene.all_hits(ray);
     let best = all.iter().map(|h| h.t).fold(f64::INFINITY, f64::min);
     match hit {
@@ -470,12 +470,12 @@ fn a_ray_hits_the_nearest_of_many_instances() {
     }
     assert_eq!(scene.commit().live, 100);
     let ray = Ray::new(DVec3::new(0.25, 0.5, 10.0), DVec3::new(0.0, 0.0, -1.0));
-    let h = scene.intersect(&ray).unwrap();
+    let h = scene.intersect(&ray).unwrap().surface();
     assert_eq!((h.instance, h.t), (0, 9.0));
     assert_eq!(h.p_world, DVec3::new(0.25, 0.5, 1.0));
     assert_eq!(h.ng_world, DVec3::Z);
     // Hidden from rays of bit 1 by its mask, the next cube behind takes it.
-    let h = scene.intersect_masked(&ray, 2).unwrap();
+    let h = scene.intersect_masked(&ray, 2).unwrap().surface();
     assert_eq!((h.instance, h.t), (1, 13.0));
     assert_eq!(h.p_object, DVec3::new(0.25, 0.5, 1.0));
     assert_eq!(scene.intersect_masked(&ray, 1).unwrap().instance, 0);

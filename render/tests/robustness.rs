@@ -224,7 +224,8 @@ fn check_spawn(scene: &Scene, xf: DMat4, half: f64, rays: &[[f64; 5]]) {
         let primary = Ray::new(eye, target - eye);
         let hit = scene
             .intersect(&primary)
-            .expect("the primary ray hits the plane");
+            .expect("the primary ray hits the plane")
+            .surface();
         assert!((hit.p_world - target).length() < 1e-6 * size.max(target.length()));
         let d = DVec3::new(r[2], r[3], r[4]);
         if d.length() < 1e-3 {
@@ -283,14 +284,18 @@ fn rays_spawned_into_a_cube_cross_it() {
     for k in 0..64 {
         let a = k as f64 * 0.7;
         let eye = centre + DVec3::new(a.cos(), (a * 1.3).sin(), a.sin()) * 10.0;
-        let hit = scene.intersect(&Ray::new(eye, centre - eye)).unwrap();
+        let hit = scene
+            .intersect(&Ray::new(eye, centre - eye))
+            .unwrap()
+            .surface();
         // Reflected outward: the convex cube is not hit again.
         let out = (eye - hit.p_world).normalize();
         assert!(scene.intersect(&hit.spawn_ray(out)).is_none());
         // Transmitted inward: the far side, not this one.
         let inside = scene
             .intersect(&hit.spawn_ray(centre - hit.p_world))
-            .unwrap();
+            .unwrap()
+            .surface();
         assert!(inside.t > 0.5, "re-hit at t = {}", inside.t);
         assert!(inside.ng_world.dot(hit.ng_world) < 0.5);
     }

@@ -5,7 +5,54 @@ use super::ray::Ray;
 use super::triangle::TriHit;
 use glam::{DVec3, Vec3A};
 
-/// The closest hit of a ray.
+/// The closest hit of a ray as traversal finds it: which triangle of which instance,
+/// where on it and how far. This is all a query pays for (as Embree's `rtcIntersect`
+/// returns ids, barycentrics and distance); the surface there (the f64 point, unit
+/// normals and spawn offset) is [`RayHit::surface`], computed when a caller needs it.
+/// It borrows the scene, so it cannot outlive the instance it names.
+#[derive(Clone, Copy, Debug)]
+pub struct RayHit<'s> {
+    /// The instance id given to [`super::Scene::set_instance`].
+    pub instance: u32,
+    /// Barycentric weights of the triangle's corners 1 and 2, as in [`Hit`].
+    pub u: f32,
+    pub v: f32,
+    /// Distance along the ray, in units of its direction (rounded to f32 in object space:
+    /// [`Hit::p_world`] is the precise point).
+    pub t: f64,
+    placed: &'s Placed,
+    slot: u32,
+}
+
+impl<'s> RayHit<'s> {
+    pub(crate) fn new(instance: u32, placed: &'s Placed, slot: u32, h: TriHit) -> RayHit<'s> {
+        RayHit {
+            instance,
+            u: h.u,
+            v: h.v,
+            t: h.t as f64,
+            placed,
+            slot,
+        }
+    }
+
+    /// The geometry id given to [`super::Scene::set_geometry`].
+    pub fn geometry(&self) -> u32 {
+        self.placed.geometry
+    }
+
+    /// The triangle, as indexed in the [`super::Blas`] (the `TriMesh` triangle).
+    pub fn triangle(&self) -> u32 {
+        self.placed.blas.slot_triangle(self.slot)
+    }
+
+    /// The surface at the hit.
+    pub fn surface(&self) -> Hit {
+        Hit::new(self)
+    }
+}
+
+/// A ray's hit with the surface there: [`RayHit::surface`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     /// The instance id given to [`super::Scene::set_instance`].
@@ -63,8 +110,9 @@ impl Hit {
         }
     }
 
-    pub(crate) fn new(instance: u32, p: &Placed, slot: u32, h: TriHit) -> Hit {
-        let v: [DVec3; 3] = p.blas.slot_vertices(slot).map(Vec3A::as_dvec3);
+    fn new(h: &RayHit) -> Hit {
+        let p = h.placed;
+        let v: [DVec3; 3] = p.blas.slot_vertices(h.slot).map(Vec3A::as_dvec3);
         let (u, w) = (h.u as f64, h.v as f64);
         // The weights sum to one exactly, so the point is an affine combination of the
         // vertices: on their plane up to f64 rounding.
@@ -93,12 +141,12 @@ impl Hit {
             p.round_trip[0] * (p_world.abs().max_element() + p.round_trip[1]) + p.round_trip[2];
         let eps = (coord + edge) * F32_SLACK + (round_trip + coord) * F64_SLACK;
         Hit {
-            instance,
+            instance: h.instance,
             geometry: p.geometry,
-            triangle: p.blas.slot_triangle(slot),
+            triangle: h.triangle(),
             u: h.u,
             v: h.v,
-            t: h.t as f64,
+            t: h.t,
             p_object,
             p_world,
             ng_object,

@@ -19,7 +19,7 @@ mod traverse;
 mod triangle;
 
 pub use blas::{Blas, PointCountMismatch, Refit};
-pub use hit::Hit;
+pub use hit::{Hit, RayHit};
 pub use instance::{ALL_RAYS, Instance, Rejection};
 pub use quality::BuildQuality;
 pub use ray::Ray;

@@ -2,7 +2,7 @@
 
 use super::blas::Blas;
 use super::bvh::{Bvh, Links, NO_PRIM, empty_box};
-use super::hit::Hit;
+use super::hit::{Hit, RayHit};
 use super::instance::{ALL_RAYS, Instance, Placed, Rejection, TLAS_MARGIN, object_org_dir};
 use super::kernel::{Dispatched, Kernel, dispatch};
 use super::quality::BuildQuality;
@@ -333,19 +333,19 @@ impl Scene {
         }
     }
 
-    /// The closest hit of `ray`.
-    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+    /// The closest hit of `ray`; [`RayHit::surface`] has the surface there.
+    pub fn intersect(&self, ray: &Ray) -> Option<RayHit<'_>> {
         self.intersect_masked(ray, ALL_RAYS)
     }
 
     /// The closest hit of `ray` among the instances whose [`Instance::mask`] shares a bit
     /// with `mask` (visibility by ray type). The mask sits with the instance's transform,
     /// so the test costs no memory access of its own.
-    pub fn intersect_masked(&self, ray: &Ray, mask: u32) -> Option<Hit> {
-        struct Query<'a>(&'a Scene, &'a Ray, u32);
-        impl Dispatched<Option<Hit>> for Query<'_> {
+    pub fn intersect_masked(&self, ray: &Ray, mask: u32) -> Option<RayHit<'_>> {
+        struct Query<'a, 'r>(&'a Scene, &'r Ray, u32);
+        impl<'a> Dispatched<Option<RayHit<'a>>> for Query<'a, '_> {
             #[inline(always)]
-            fn call<K: Kernel>(self, k: K) -> Option<Hit> {
+            fn call<K: Kernel>(self, k: K) -> Option<RayHit<'a>> {
                 self.0.closest_with(k, self.1, self.2)
             }
         }
@@ -354,7 +354,7 @@ impl Scene {
 
     /// [`Scene::intersect_masked`] with the box test `k`.
     #[inline(always)]
-    pub(crate) fn closest_with(&self, k: impl Kernel, ray: &Ray, mask: u32) -> Option<Hit> {
+    pub(crate) fn closest_with(&self, k: impl Kernel, ray: &Ray, mask: u32) -> Option<RayHit<'_>> {
         let world = world_ray(ray)?;
         let mut tmax = world.tmax;
         let mut v = Nearest {
@@ -367,7 +367,7 @@ impl Scene {
         };
         self.tlas.closest(k, &world.boxes, &mut tmax, &mut v);
         let (id, slot, h) = v.best?;
-        Some(Hit::new(id, self.live(id)?, slot, h))
+        Some(RayHit::new(id, self.live(id)?, slot, h))
     }
 
     /// Whether anything blocks `ray` between `tmin` and `tmax` (shadow rays).
@@ -420,7 +420,7 @@ impl Scene {
                 while m != 0 {
                     let l = m.trailing_zeros();
                     m &= m - 1;
-                    out.push(Hit::new(id, p, first + l, h.lane(l as usize)));
+                    out.push(RayHit::new(id, p, first + l, h.lane(l as usize)).surface());
                 }
             }
         }
@@ -570,8 +570,9 @@ mod tests {
                 rnd().abs() * 10.0
             };
             let mask = [ALL_RAYS, 1, 2][i % 3];
-            let want = scene.intersect_masked(&ray, mask);
-            assert_eq!(scene.closest_with(Halves, &ray, mask), want, "ray {i}");
+            let want = scene.intersect_masked(&ray, mask).map(|h| h.surface());
+            let got = scene.closest_with(Halves, &ray, mask).map(|h| h.surface());
+            assert_eq!(got, want, "ray {i}");
             let occluded = scene.occluded_masked(&ray, mask);
             assert_eq!(scene.any_with(Halves, &ray, mask), occluded, "ray {i}");
             hits += want.is_some() as usize;

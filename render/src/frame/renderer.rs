@@ -740,7 +740,9 @@ impl Renderer {
                 tmin: cr.tmin,
                 tmax: cr.tmax,
             };
-            (self.scene).intersect_masked(&ray, nodal_shadevm::vm::ray::CAMERA)
+            (self.scene)
+                .intersect_masked(&ray, nodal_shadevm::vm::ray::CAMERA)
+                .map(|h| h.surface())
         } else {
             None
         };

@@ -162,7 +162,10 @@ pub fn trace_path(
     // Until the camera ray stops at a surface it does not pass through.
     let mut first = true;
     loop {
-        let hit = scene.accel.intersect_masked(&r, raytype);
+        let hit = scene
+            .accel
+            .intersect_masked(&r, raytype)
+            .map(|h| h.surface());
         let dir = r.dir.normalize_or_zero().as_vec3();
         let Some(hit) = hit else {
             let w = prev_pdf.map_or(1.0, |p| {
