@@ -97,7 +97,7 @@ fn packets(order: &[u32], tri: impl Fn(u32) -> Option<[Vec3A; 3]> + Sync) -> Vec
             let mut p = Packet::default();
             for (lane, &id) in ids.iter().enumerate() {
                 if let Some(v) = (id != NO_PRIM).then(|| tri(id)).flatten() {
-                    p.set(lane, v);
+                    p.set(lane, id, v);
                 }
             }
             p
@@ -216,7 +216,7 @@ impl Blas {
     }
 
     pub(crate) fn slot_triangle(&self, slot: u32) -> u32 {
-        self.bvh.order[slot as usize]
+        self.packets[slot as usize / LEAF_SIZE].id(slot as usize % LEAF_SIZE)
     }
 
     pub(crate) fn slot_vertices(&self, slot: u32) -> [Vec3A; 3] {

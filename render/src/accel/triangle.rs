@@ -18,23 +18,34 @@ use glam::{BVec4A, Vec3A, Vec4};
 #[repr(C, align(16))]
 pub(crate) struct Packet {
     v: [[Vec4; 3]; 3],
+    /// Each lane's triangle id (`u32::MAX` when unused). A hit reads it here, in the
+    /// packet's last cache line that the test has just loaded, instead of from the
+    /// BVH's slot order: that was a cache miss per hit on large meshes. 160 bytes still
+    /// span three cache lines, as 144 did.
+    ids: [u32; 4],
 }
 
 impl Default for Packet {
     fn default() -> Packet {
         Packet {
             v: [[Vec4::NAN; 3]; 3],
+            ids: [u32::MAX; 4],
         }
     }
 }
 
 impl Packet {
-    pub(crate) fn set(&mut self, lane: usize, tri: [Vec3A; 3]) {
+    pub(crate) fn set(&mut self, lane: usize, id: u32, tri: [Vec3A; 3]) {
         for (j, p) in tri.iter().enumerate() {
             for a in 0..3 {
                 self.v[j][a][lane] = p[a];
             }
         }
+        self.ids[lane] = id;
+    }
+
+    pub(crate) fn id(&self, lane: usize) -> u32 {
+        self.ids[lane]
     }
 
     pub(crate) fn get(&self, lane: usize) -> [Vec3A; 3] {
@@ -203,7 +214,7 @@ mod tests {
     fn packet(tris: &[[Vec3A; 3]]) -> Packet {
         let mut p = Packet::default();
         for (l, t) in tris.iter().enumerate() {
-            p.set(l, *t);
+            p.set(l, l as u32, *t);
         }
         p
     }
