@@ -50,6 +50,28 @@ impl<'s> RayHit<'s> {
     pub fn surface(&self) -> Hit {
         Hit::new(self)
     }
+
+    /// [`Hit::p_world`] alone, for callers that need no normal (a depth).
+    pub fn point(&self) -> DVec3 {
+        let p = self.placed;
+        let p_object = self.object_point().1;
+        if p.identity {
+            p_object
+        } else {
+            p.to_world.transform_point3(p_object)
+        }
+    }
+
+    /// The triangle's vertices and [`Hit::p_object`].
+    fn object_point(&self) -> ([DVec3; 3], DVec3) {
+        let v: [DVec3; 3] = (self.placed.blas)
+            .slot_vertices(self.slot)
+            .map(Vec3A::as_dvec3);
+        let (u, w) = (self.u as f64, self.v as f64);
+        // The weights sum to one exactly, so the point is an affine combination of the
+        // vertices: on their plane up to f64 rounding.
+        (v, v[0] * (1.0 - u - w) + v[1] * u + v[2] * w)
+    }
 }
 
 /// A ray's hit with the surface there: [`RayHit::surface`].
@@ -112,11 +134,7 @@ impl Hit {
 
     fn new(h: &RayHit) -> Hit {
         let p = h.placed;
-        let v: [DVec3; 3] = p.blas.slot_vertices(h.slot).map(Vec3A::as_dvec3);
-        let (u, w) = (h.u as f64, h.v as f64);
-        // The weights sum to one exactly, so the point is an affine combination of the
-        // vertices: on their plane up to f64 rounding.
-        let p_object = v[0] * (1.0 - u - w) + v[1] * u + v[2] * w;
+        let (v, p_object) = h.object_point();
         let ng_object = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
         let (p_world, ng_world) = if p.identity {
             (p_object, ng_object)

@@ -47,6 +47,12 @@ impl Builtin {
     }
 
     /// Components of the natural value.
+    /// Whether this built-in reads a normal of the hit (the others read its point or
+    /// nothing of its surface).
+    pub fn reads_normal(self) -> bool {
+        matches!(self, Builtin::NWorld | Builtin::NgWorld)
+    }
+
     pub fn components(self) -> usize {
         match self {
             Builtin::NWorld | Builtin::NgWorld | Builtin::PWorld => 3,
@@ -113,7 +119,7 @@ mod tests {
     /// built-in that claims not to read it must come out the same whatever that record
     /// held (shading normal, `st`, ids).
     #[test]
-    fn built_ins_that_skip_the_instance_do_not_read_it() {
+    fn built_ins_read_the_instance_and_normals_only_when_they_say() {
         let base = Surface {
             z: 2.0,
             p: DVec3::new(1.0, 2.0, 3.0),
@@ -123,6 +129,12 @@ mod tests {
             uv: [0.25, 0.5],
             object_id: 0,
             instance_id: 0,
+        };
+        // What a hit's surface holds when no layer reads a normal.
+        let flat = Surface {
+            n: DVec3::ZERO,
+            ng: DVec3::ZERO,
+            ..base
         };
         let detailed = Surface {
             n: DVec3::X,
@@ -142,10 +154,12 @@ mod tests {
             Builtin::ObjectId,
             Builtin::InstanceId,
         ] {
-            let (mut a, mut d) = ([0.0; 3], [0.0; 3]);
+            let (mut a, mut d, mut f) = ([0.0; 3], [0.0; 3], [0.0; 3]);
             eval(b, Some(&base), &mut a);
             eval(b, Some(&detailed), &mut d);
+            eval(b, Some(&flat), &mut f);
             assert_eq!(a != d, b.reads_instance(), "{b:?}");
+            assert_eq!(a != f, b.reads_normal(), "{b:?}");
         }
     }
 }

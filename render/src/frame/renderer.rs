@@ -65,6 +65,9 @@ struct ViewSampling<'a> {
     /// ids): without one, a hit costs no read of that record (a cache miss per hit among
     /// many instances).
     details: bool,
+    /// A built-in layer reads a normal: without one (and without `details`), a hit's
+    /// surface is its point alone, with no normal to normalise.
+    normals: bool,
 }
 
 /// What a frame's views share for shading.
@@ -433,9 +436,30 @@ impl Renderer {
         }
     }
 
-    /// The built-ins of a hit; without `details`, those read from the instance record
-    /// (`n`, `st`, ids) are left at the geometric normal and zeros.
-    fn surface(&self, hit: &crate::accel::Hit, depth: f64, details: bool) -> Surface {
+    /// The built-ins of a camera ray's hit; without `details`, those read from the
+    /// instance record (`n`, `st`, ids) are left at the geometric normal and zeros, and
+    /// without `normals` either, the normals are zero.
+    fn surface(
+        &self,
+        hit: &crate::accel::RayHit<'_>,
+        camera: &crate::camera::Camera,
+        details: bool,
+        normals: bool,
+    ) -> Surface {
+        if !(details || normals) {
+            let p = hit.point();
+            return Surface {
+                z: camera.depth(p),
+                p,
+                n: glam::DVec3::ZERO,
+                ng: glam::DVec3::ZERO,
+                st: [0.0; 2],
+                uv: [hit.u, hit.v],
+                object_id: 0,
+                instance_id: 0,
+            };
+        }
+        let hit = &hit.surface();
         let info = if details {
             self.instances[hit.instance as usize].as_ref()
         } else {
@@ -456,7 +480,7 @@ impl Renderer {
             }
         }
         Surface {
-            z: depth,
+            z: camera.depth(hit.p_world),
             p: hit.p_world,
             n,
             ng: hit.ng_world,
@@ -727,6 +751,7 @@ impl Renderer {
             traced,
             first_hit,
             details,
+            normals,
         } = *view;
         let cr = if traced {
             camera.generate_ray(raster)
@@ -740,13 +765,11 @@ impl Renderer {
                 tmin: cr.tmin,
                 tmax: cr.tmax,
             };
-            (self.scene)
-                .intersect_masked(&ray, nodal_shadevm::vm::ray::CAMERA)
-                .map(|h| h.surface())
+            (self.scene).intersect_masked(&ray, nodal_shadevm::vm::ray::CAMERA)
         } else {
             None
         };
-        let surface = hit.map(|h| self.surface(&h, camera.depth(h.p_world), details));
+        let surface = hit.map(|h| self.surface(&h, camera, details, normals));
         let mut path = None;
         let mut scene = None;
         if let Some((sc, t, id, lost)) = shading {
@@ -815,7 +838,7 @@ impl Renderer {
     fn attribute_at(
         &self,
         sc: &crate::trace::ShadingScene<'_>,
-        h: &crate::accel::Hit,
+        h: &crate::accel::RayHit<'_>,
         name: &str,
         out: &mut [f32],
     ) {
@@ -830,7 +853,7 @@ impl Renderer {
         let services = crate::shading::HitServices {
             prepared: Some(&inst.prepared),
             bary: crate::shading::Barycentric {
-                triangle: h.triangle as usize,
+                triangle: h.triangle() as usize,
                 u: h.u,
                 v: h.v,
                 ..Default::default()
@@ -940,6 +963,8 @@ impl Renderer {
                     .any(|k| matches!(k, LayerSource::Builtin(_) | LayerSource::Attribute(_))),
             details: (kinds.iter())
                 .any(|k| matches!(k, LayerSource::Builtin(b) if b.reads_instance())),
+            normals: (kinds.iter())
+                .any(|k| matches!(k, LayerSource::Builtin(b) if b.reads_normal())),
         };
         let thread = || TraceThread {
             th: crate::trace::ThreadShading::default(),
