@@ -332,10 +332,13 @@ impl ShadingContext {
         sg: &ShaderGlobals,
         svc: &ServicesShim<'_>,
     ) {
-        let name = self.string(g, self.regs.s[op.name as usize]).to_string();
+        // The names borrow the string fields alone, so the registers and the scratch stay
+        // writable: no copy of either per call (this runs every shade of a textured material).
+        let strings = &self.strings;
+        let name = strings.resolve(&g.strings, self.regs.s[op.name as usize]);
         let object = op
             .object
-            .map(|o| self.string(g, self.regs.s[o as usize]).to_string())
+            .map(|o| strings.resolve(&g.strings, self.regs.s[o as usize]))
             .filter(|o| !o.is_empty());
         let index = match op.index {
             Some(i) => {
@@ -351,15 +354,15 @@ impl ShadingContext {
         let found = match op.dst {
             Val::I { off, n } => {
                 let (o, n) = (off as usize, n as usize);
-                match standard_int(&name) {
+                match standard_int(name) {
                     Some(v) if object.is_none() && n == 1 => {
                         self.regs.i[o] = v;
                         true
                     }
                     _ => svc.0.get_attribute(
                         sg,
-                        object.as_deref(),
-                        &name,
+                        object,
+                        name,
                         index,
                         AttrDest::Int(&mut self.regs.i[o..o + n]),
                     ),
@@ -375,8 +378,8 @@ impl ShadingContext {
                 let ok = if f.has_derivs() {
                     svc.0.get_attribute(
                         sg,
-                        object.as_deref(),
-                        &name,
+                        object,
+                        name,
                         index,
                         AttrDest::Float {
                             base,
@@ -388,8 +391,8 @@ impl ShadingContext {
                 } else {
                     svc.0.get_attribute(
                         sg,
-                        object.as_deref(),
-                        &name,
+                        object,
+                        name,
                         index,
                         AttrDest::Float {
                             base,
@@ -414,7 +417,7 @@ impl ShadingContext {
             }
             Val::S { off, n } => {
                 let layer = g.layers.last().expect("a group has layers");
-                let std = match name.as_str() {
+                let std = match name {
                     "shader:shadername" => Some(layer.shader.name.clone()),
                     "shader:layername" => Some(layer.name.clone()),
                     "shader:groupname" => Some(String::new()),
@@ -426,13 +429,9 @@ impl ShadingContext {
                         got.push(Arc::from(s));
                         true
                     }
-                    _ => svc.0.get_attribute(
-                        sg,
-                        object.as_deref(),
-                        &name,
-                        index,
-                        AttrDest::Str(&mut got),
-                    ),
+                    _ => svc
+                        .0
+                        .get_attribute(sg, object, name, index, AttrDest::Str(&mut got)),
                 };
                 if ok {
                     for (k, s) in got.iter().take(n as usize).enumerate() {
