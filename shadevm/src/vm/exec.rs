@@ -117,7 +117,7 @@ impl ShadingContext {
             pc += 1;
             // One match for every instruction: the pure ones inline, then control flow, then
             // the handlers of the others.
-            super::exec_pure::pure_match!(&mut self.regs, inst, other => match other {
+            super::exec_pure::pure_match!(&mut self.regs, inst, {
                 Inst::Jump(t) => pc = *t as usize,
                 Inst::JumpIfZero { cond, target } => {
                     if self.regs.i[*cond as usize] == 0 {
@@ -187,7 +187,49 @@ impl ShadingContext {
                     self.run_layer(g, c.src_layer as usize, sg, svc);
                     self.step(g, &c.copy, sg, svc);
                 }
-                other => self.impure(g, other, sg, svc),
+                // The others by name, as `impure` sends them, without its wildcard.
+                Inst::CmpS { .. }
+                | Inst::CopyC { .. }
+                | Inst::NullC { .. }
+                | Inst::GetF { .. }
+                | Inst::SetF { .. }
+                | Inst::Get(_)
+                | Inst::Set(_) => self.simple(g, inst, svc),
+                Inst::Dot { .. }
+                | Inst::Cross { .. }
+                | Inst::Length { .. }
+                | Inst::Distance { .. }
+                | Inst::Normalize { .. }
+                | Inst::Luminance { .. }
+                | Inst::Blackbody { .. }
+                | Inst::MatMul { .. }
+                | Inst::MatDiv { .. }
+                | Inst::Determinant { .. }
+                | Inst::Transpose { .. }
+                | Inst::MatrixSpaces { .. }
+                | Inst::GetMatrix { .. }
+                | Inst::Transform { .. }
+                | Inst::TransformC { .. }
+                | Inst::Deriv { .. }
+                | Inst::FilterWidth { .. }
+                | Inst::Area { .. }
+                | Inst::CalculateNormal { .. }
+                | Inst::SurfaceArea { .. } => self.geometry(g, inst, sg, svc),
+                Inst::Noise(op) => self.noise(g, op, svc),
+                Inst::Closure(_) | Inst::ClMul { .. } | Inst::ClAdd { .. } => self.closure(g, inst),
+                Inst::Printf(_)
+                | Inst::Concat { .. }
+                | Inst::Strlen { .. }
+                | Inst::StartsWith { .. }
+                | Inst::Substr { .. }
+                | Inst::Stoi { .. }
+                | Inst::Stof { .. }
+                | Inst::Getchar { .. }
+                | Inst::RayType { .. }
+                | Inst::Backfacing { .. }
+                | Inst::IsConnected { .. }
+                | Inst::GetAttribute(_)
+                | Inst::Texture(_) => self.query(g, inst, sg, svc),
             })
         }
     }

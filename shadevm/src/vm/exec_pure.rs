@@ -37,12 +37,13 @@ pub(crate) fn is_pure(inst: &Inst) -> bool {
     )
 }
 
-/// The match that runs the pure instructions on registers `$regs`, with `$other => $fallback`
-/// the arm of every other instruction. The interpreter's loop puts its own dispatch in that
-/// arm, so the compiler makes one jump table of both (a second match after this one cost a
-/// second dispatch per instruction); [`pure`] puts `return false` there.
+/// The match that runs the pure instructions on registers `$regs`, followed by `$arms`, the
+/// arms of every other instruction. The interpreter's loop puts its own dispatch there, an arm
+/// for each of the others, so the compiler makes one jump table of the whole enum (a second
+/// match after this one cost a second dispatch per instruction; a wildcard arm, a range check
+/// per dispatch); [`pure`] puts `_ => return false` there.
 macro_rules! pure_match {
-    ($regs:expr, $inst:expr, $other:ident => $fallback:expr) => {{
+    ($regs:expr, $inst:expr, { $($arms:tt)* }) => {{
         #[allow(unused_imports)]
         use $crate::vm::access::{D, get, getd, putd};
         #[allow(unused_imports)]
@@ -206,7 +207,7 @@ macro_rules! pure_match {
                 let (d, s, n) = (*dst as usize, *src as usize, *n as usize);
                 r.s.copy_within(s..s + n, d);
             }
-            $other => $fallback,
+            $($arms)*
         }
     }};
 }
@@ -215,7 +216,7 @@ pub(crate) use pure_match;
 /// Runs `inst` if it is pure; `false` (and nothing done) otherwise.
 #[inline(always)]
 pub(crate) fn pure(r: &mut Regs, inst: &Inst) -> bool {
-    pure_match!(r, inst, _other => return false);
+    pure_match!(r, inst, { _ => return false });
     true
 }
 
