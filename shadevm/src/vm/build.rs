@@ -104,7 +104,30 @@ pub(crate) struct GlobalSlots {
     pub dtime: F,
     pub dpdtime: F,
     pub ci: u32,
+    /// Where the float globals start: [`GLOBALS_LEN`] floats laid out as `global_block`
+    /// says, so a shade writes them at constant offsets.
+    pub block: u32,
 }
+
+/// The float globals' block: each global's value, then its d/dx and d/dy blocks, in this
+/// order; the offsets [`alloc_globals`] builds the slots from and `write_globals` writes at.
+pub(crate) mod global_block {
+    pub const P: usize = 0;
+    pub const I: usize = 9;
+    pub const N: usize = 18;
+    pub const NG: usize = 27;
+    pub const U: usize = 36;
+    pub const V: usize = 39;
+    pub const DPDU: usize = 42;
+    pub const DPDV: usize = 51;
+    pub const PS: usize = 60;
+    pub const TIME: usize = 69;
+    pub const DTIME: usize = 72;
+    pub const DPDTIME: usize = 75;
+}
+
+/// Floats in the globals' block.
+pub(crate) const GLOBALS_LEN: usize = 84;
 
 /// A compiled shader network, immutable and shared by every thread that shades with it.
 #[derive(Clone, Debug)]
@@ -691,36 +714,33 @@ fn write_values(regs: &mut Regs, strings: &mut StringTable, slot: &Slot, values:
 }
 
 fn alloc_globals(regs: &mut Regs) -> GlobalSlots {
-    let mut f = |base: BaseType| regs.alloc(Class::Float, base, 1, false, true).f();
-    let p = f(BaseType::Point);
-    let i = f(BaseType::Vector);
-    let n = f(BaseType::Normal);
-    let ng = f(BaseType::Normal);
-    let u = f(BaseType::Float);
-    let v = f(BaseType::Float);
-    let dpdu = f(BaseType::Vector);
-    let dpdv = f(BaseType::Vector);
-    let ps = f(BaseType::Point);
-    let time = f(BaseType::Float);
-    let dtime = f(BaseType::Float);
-    let dpdtime = f(BaseType::Vector);
+    use global_block as at;
+    let block = regs.f.len();
+    regs.f.resize(block + GLOBALS_LEN, 0.0);
+    // A global of `n` values with its partials, as `Regs::alloc` would place it.
+    let f = |off: usize, n: u32| F {
+        off: (block + off) as u32,
+        n,
+        dstride: n,
+    };
     let ci = regs
         .alloc(Class::Closure, BaseType::Color, 1, false, false)
         .off;
     GlobalSlots {
-        p,
-        i,
-        n,
-        ng,
-        u,
-        v,
-        dpdu,
-        dpdv,
-        ps,
-        time,
-        dtime,
-        dpdtime,
+        p: f(at::P, 3),
+        i: f(at::I, 3),
+        n: f(at::N, 3),
+        ng: f(at::NG, 3),
+        u: f(at::U, 1),
+        v: f(at::V, 1),
+        dpdu: f(at::DPDU, 3),
+        dpdv: f(at::DPDV, 3),
+        ps: f(at::PS, 3),
+        time: f(at::TIME, 1),
+        dtime: f(at::DTIME, 1),
+        dpdtime: f(at::DPDTIME, 3),
         ci,
+        block: block as u32,
     }
 }
 

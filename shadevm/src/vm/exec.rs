@@ -80,21 +80,42 @@ impl ShadingContext {
     }
 
     fn write_globals(&mut self, g: &ShaderGroup, sg: &ShaderGlobals) {
-        use super::access::{put3, put3d};
-        let f = &mut self.regs.f;
-        let gl = &g.globals;
-        put3d(f, gl.p, sg.p);
-        put3d(f, gl.i, sg.i);
-        put3(f, gl.n, sg.n);
-        put3(f, gl.ng, sg.ng);
-        putd(f, gl.u, 0, sg.u);
-        putd(f, gl.v, 0, sg.v);
-        put3(f, gl.dpdu, sg.dpdu);
-        put3(f, gl.dpdv, sg.dpdv);
-        put3d(f, gl.ps, sg.ps);
-        putd(f, gl.time, 0, D::constant(sg.time));
-        putd(f, gl.dtime, 0, D::constant(sg.dtime));
-        put3(f, gl.dpdtime, sg.dpdtime);
+        use super::build::{GLOBALS_LEN, global_block as at};
+        use crate::noise::Dual2;
+        use glam::Vec3;
+        // The whole block as one array: its offsets are constants, so the stores below need
+        // no bounds checks and no branches on strides (one check here, instead of one or two
+        // per global).
+        let start = g.globals.block as usize;
+        let Ok(b) =
+            <&mut [f32; GLOBALS_LEN]>::try_from(&mut self.regs.f[start..start + GLOBALS_LEN])
+        else {
+            unreachable!("the block is {GLOBALS_LEN} floats long");
+        };
+        let mut put3d = |at: usize, v: Dual2<Vec3>| {
+            b[at..at + 3].copy_from_slice(&v.val.to_array());
+            b[at + 3..at + 6].copy_from_slice(&v.dx.to_array());
+            b[at + 6..at + 9].copy_from_slice(&v.dy.to_array());
+        };
+        let c3 = Dual2::<Vec3>::constant;
+        put3d(at::P, sg.p);
+        put3d(at::I, sg.i);
+        put3d(at::N, c3(sg.n));
+        put3d(at::NG, c3(sg.ng));
+        put3d(at::DPDU, c3(sg.dpdu));
+        put3d(at::DPDV, c3(sg.dpdv));
+        put3d(at::PS, sg.ps);
+        put3d(at::DPDTIME, c3(sg.dpdtime));
+        for (at, v) in [
+            (at::U, sg.u),
+            (at::V, sg.v),
+            (at::TIME, D::constant(sg.time)),
+            (at::DTIME, D::constant(sg.dtime)),
+        ] {
+            b[at] = v.val;
+            b[at + 1] = v.dx;
+            b[at + 2] = v.dy;
+        }
     }
 
     pub(crate) fn run_layer(
