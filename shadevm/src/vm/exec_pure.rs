@@ -2,7 +2,7 @@
 //! copying ids, no closures. The interpreter runs them first, and the group builder runs
 //! them at build time to fold ops whose inputs are all known (see `fold`).
 
-use super::inst::{Bin, IOp, Inst};
+use super::inst::{Bin, IOp, Inst, V3};
 use super::layout::Regs;
 
 /// Whether [`pure`] runs `inst`.
@@ -49,7 +49,7 @@ macro_rules! pure_match {
         #[allow(unused_imports)]
         use $crate::vm::exec::{cmp, copy_f};
         #[allow(unused_imports)]
-        use $crate::vm::exec_pure::{binary_s, int_op};
+        use $crate::vm::exec_pure::{binary3, binary_s, int_op};
         #[allow(unused_imports)]
         use $crate::vm::inst::{Bin, Cmp, FTest, IUn, Inst};
         let r: &mut $crate::vm::layout::Regs = $regs;
@@ -84,12 +84,7 @@ macro_rules! pure_match {
                     r.f[(*dst + k) as usize] = $crate::vm::math::unary(*f, r.f[a.at(k)]);
                 }
             }
-            Inst::Binary3 { f, dst, a, b } => {
-                for k in 0..3 {
-                    let v = $crate::vm::math::binary(*f, r.f[a.at(k)], r.f[b.at(k)]);
-                    r.f[(*dst + k) as usize] = v;
-                }
-            }
+            Inst::Binary3 { f, dst, a, b } => binary3(r, *f, *dst, *a, *b),
             Inst::CopyF3 { dst, src } => {
                 for k in 0..3 {
                     r.f[(*dst + k) as usize] = r.f[src.at(k)];
@@ -226,6 +221,25 @@ pub(crate) fn binary_s(r: &mut Regs, f: Bin, dst: u32, a: u32, b: u32) {
     r.f[dst as usize] = super::math::binary(f, r.f[a as usize], r.f[b as usize]);
 }
 
+/// Three-value `f`, its operation chosen once for the three values (`math::binary` is not
+/// inlined, so each value paid a call and a match), value by value in order as the general
+/// form goes: a destination overlapping an operand reads what it would.
+#[inline(always)]
+pub(crate) fn binary3(r: &mut Regs, f: Bin, dst: u32, a: V3, b: V3) {
+    #[inline(always)]
+    fn each(r: &mut Regs, dst: u32, a: V3, b: V3, op: impl Fn(f32, f32) -> f32) {
+        for k in 0..3 {
+            r.f[(dst + k) as usize] = op(r.f[a.at(k)], r.f[b.at(k)]);
+        }
+    }
+    match f {
+        Bin::Add => each(r, dst, a, b, |x, y| x + y),
+        Bin::Sub => each(r, dst, a, b, |x, y| x - y),
+        Bin::Mul => each(r, dst, a, b, |x, y| x * y),
+        f => each(r, dst, a, b, |x, y| super::math::binary(f, x, y)),
+    }
+}
+
 pub(crate) fn int_op(f: IOp, x: i32, y: i32) -> i32 {
     match f {
         IOp::Add => x.wrapping_add(y),
@@ -315,6 +329,19 @@ mod tests {
                 dst: v(2),
                 a: f(3, 1, 0),
                 b: v(0),
+            },
+            // Three-value adds and subtractions, each overlapping an operand.
+            Inst::Binary {
+                f: Bin::Add,
+                dst: v(1),
+                a: v(0),
+                b: f(9, 1, 0),
+            },
+            Inst::Binary {
+                f: Bin::Sub,
+                dst: v(0),
+                a: f(5, 1, 0),
+                b: v(1),
             },
             Inst::Binary {
                 f: Bin::Fmod,
