@@ -3,7 +3,8 @@
 //! default 10000) on a square lattice of pitch 1.1, seen from above by a 50° pinhole
 //! camera at `RES`² pixels (second argument, default 256) in 16×16 tiles, traced `R`
 //! times (third argument, default 10) on the current thread. Prints Mrays/s and a hit
-//! checksum. `cargo build --release -p nodal-render --example tlas_profile`.
+//! checksum. `cargo build --release -p nodal-render --example tlas_profile`; `STREAM=1` in
+//! the environment traces through `Scene::intersect_stream`.
 
 use glam::{DMat4, DVec3};
 use nodal_render::accel::{ALL_RAYS, Blas, BuildQuality, Instance, Ray, Scene};
@@ -85,15 +86,25 @@ fn main() {
             }
         }
     }
+    // `STREAM=1`: each 16×16 tile's rays through `Scene::intersect_stream`.
+    let stream = std::env::var_os("STREAM").is_some();
     let mut best = f64::INFINITY;
     let mut sum = 0.0f64;
     let mut hits = 0usize;
+    let mut out = vec![None; 256];
     for _ in 0..reps {
         let start = Instant::now();
         hits = 0;
         sum = 0.0;
-        for r in &rays {
-            if let Some(h) = scene.intersect(r) {
+        for tile in rays.chunks(256) {
+            if stream {
+                scene.intersect_stream(tile, ALL_RAYS, &mut out);
+            } else {
+                for (r, o) in tile.iter().zip(&mut out) {
+                    *o = scene.intersect(r);
+                }
+            }
+            for h in out.iter().take(tile.len()).flatten() {
                 hits += 1;
                 sum += h.t + h.instance as f64;
             }

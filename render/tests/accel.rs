@@ -333,6 +333,7 @@ fn build_scene(world: &World, quality: BuildQuality) -> (Scene, nodal_render::ac
 }
 
 fn check_all(scene: &Scene, world: &World, rays: &[RaySpec]) -> Result<(), TestCaseError> {
+    let mut traced = Vec::new();
     for spec in rays {
         let Some(ray) = make_ray(world, spec) else {
             continue;
@@ -341,6 +342,14 @@ fn check_all(scene: &Scene, world: &World, rays: &[RaySpec]) -> Result<(), TestC
         if spec.distance <= 100.0 {
             check_reference(world, hit, &ray)?;
         }
+        traced.push((ray, hit));
+    }
+    // The interleaved traversal finds the same hits, bit for bit.
+    let batch: Vec<Ray> = traced.iter().map(|t| t.0).collect();
+    let mut out = vec![None; batch.len()];
+    scene.intersect_stream(&batch, ALL_RAYS, &mut out);
+    for ((_, want), got) in traced.iter().zip(&out) {
+        prop_assert_eq!(&got.map(|h| h.surface()), want);
     }
     Ok(())
 }

@@ -262,6 +262,33 @@ impl Blas {
         v.best
     }
 
+    /// The BVH and the leaf test of [`Blas::intersect`], for a traversal driven step by
+    /// step (`stream.rs`).
+    #[inline(always)]
+    pub(crate) fn stepper<'a>(&'a self, r: &'a LocalRay) -> (&'a Bvh, Nearest<'a>) {
+        let v = Nearest {
+            packets: &self.packets,
+            tri: &r.tri,
+            tmin: r.tmin,
+            best: None,
+        };
+        (&self.bvh, v)
+    }
+
+    /// The traversal stack this BLAS can need.
+    #[cfg(test)]
+    pub(crate) fn stepper_depth(&self) -> usize {
+        self.bvh.stack_size
+    }
+
+    /// Where leaf `first`'s triangles are, for a prefetch.
+    #[inline(always)]
+    pub(crate) fn packet_ptr(&self, first: u32) -> *const u8 {
+        self.packets
+            .get(first as usize / LEAF_SIZE)
+            .map_or(std::ptr::null(), |p| (p as *const Packet).cast())
+    }
+
     /// Whether any triangle is hit before `tmax`.
     #[inline(always)]
     pub(crate) fn occluded(&self, k: impl Kernel, r: &LocalRay, tmax: f32) -> bool {
@@ -278,11 +305,11 @@ impl Blas {
 }
 
 /// Closest-hit leaf test: one packet per leaf.
-struct Nearest<'a> {
+pub(crate) struct Nearest<'a> {
     packets: &'a [Packet],
     tri: &'a TriRay,
     tmin: f32,
-    best: Option<(u32, TriHit)>,
+    pub(crate) best: Option<(u32, TriHit)>,
 }
 
 impl Closest for Nearest<'_> {

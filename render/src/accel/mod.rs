@@ -14,6 +14,7 @@ mod kernel;
 mod quality;
 mod ray;
 mod scene;
+mod stream;
 mod subnormal;
 mod traverse;
 mod triangle;

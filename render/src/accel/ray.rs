@@ -128,6 +128,24 @@ impl LocalRays {
     }
 }
 
+impl LocalRays {
+    /// The ray the last [`LocalRays::get`] returned.
+    #[inline(always)]
+    pub(crate) fn last(&self) -> Option<&LocalRay> {
+        self.last.as_ref().map(|(_, r)| r)
+    }
+
+    /// [`LocalRays::identity`], once that has been asked for.
+    #[inline(always)]
+    pub(crate) fn identity_ready(&self) -> Option<&LocalRay> {
+        self.identity.as_ref()
+    }
+
+    pub(crate) fn world(&self) -> &WorldRay {
+        &self.world
+    }
+}
+
 impl LocalRay {
     /// `None` for a ray that is not `usable`.
     #[inline]

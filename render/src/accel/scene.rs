@@ -27,13 +27,13 @@ pub struct Scene {
     instances: Vec<Option<Instance>>,
     /// Committed: instance id → ready instance, or why it is left out.
     placed: Vec<Option<Result<Placed, Rejection>>>,
-    tlas: Bvh,
+    pub(super) tlas: Bvh,
     /// The TLAS's way up from an instance, for refits of a few.
     tlas_links: Links,
     /// TLAS slot → what tracing needs of its instance, in the TLAS's leaf order (`None`
     /// for padding): a leaf's instances share cache lines, and a ray entering one reads
     /// one compact record instead of `tlas.order`, `placed` and the `Blas` behind its `Arc`.
-    hot: Vec<Hot>,
+    pub(super) hot: Vec<Hot>,
     /// Instance id → its TLAS slot (`NO_PRIM` for instances not in the TLAS).
     slot_of: Vec<u32>,
     live: usize,
@@ -48,12 +48,12 @@ pub struct Scene {
 /// An instance as a TLAS leaf traverses it (see `Scene::hot`).
 #[derive(Clone, Debug, Default)]
 #[repr(C, align(64))]
-struct Hot {
+pub(super) struct Hot {
     to_object: DAffine3,
-    blas: Option<Arc<Blas>>,
-    id: u32,
-    mask: u32,
-    identity: bool,
+    pub(super) blas: Option<Arc<Blas>>,
+    pub(super) id: u32,
+    pub(super) mask: u32,
+    pub(super) identity: bool,
 }
 
 impl Hot {
@@ -78,7 +78,11 @@ impl Hot {
 
     /// [`Hot::local_ray`] of an instance not placed by the identity.
     #[inline(always)]
-    fn transformed_ray<'r>(&self, rays: &'r mut LocalRays, ray: &Ray) -> Option<&'r LocalRay> {
+    pub(super) fn transformed_ray<'r>(
+        &self,
+        rays: &'r mut LocalRays,
+        ray: &Ray,
+    ) -> Option<&'r LocalRay> {
         let (o, d) = object_org_dir(&self.to_object, ray);
         rays.get(o, d)
     }
@@ -326,7 +330,7 @@ impl Scene {
         self.refitted = 0;
     }
 
-    fn live(&self, id: u32) -> Option<&Placed> {
+    pub(super) fn live(&self, id: u32) -> Option<&Placed> {
         match self.placed.get(id as usize) {
             Some(Some(Ok(p))) => Some(p),
             _ => None,
@@ -499,7 +503,7 @@ fn world_box(placed: &[Option<Result<Placed, Rejection>>], id: u32) -> Aabb {
 
 /// The ray in f32 world space for the TLAS.
 #[inline]
-fn world_ray(ray: &Ray) -> Option<WorldRay> {
+pub(super) fn world_ray(ray: &Ray) -> Option<WorldRay> {
     let (org, dir) = (flush(ray.origin.as_vec3a()), flush(ray.dir.as_vec3a()));
     let (tmin, tmax) = (ray.tmin as f32, ray.tmax as f32);
     // A non-finite f64 coordinate stays non-finite in f32, so `usable` rejects it too.
@@ -560,6 +564,7 @@ mod tests {
         }
         scene.commit();
         let (mut hits, mut blocked) = (0, 0);
+        let mut batches: [Vec<(Ray, Option<Hit>)>; 3] = Default::default();
         for i in 0..4000 {
             let origin = DVec3::new(rnd(), rnd(), rnd()) * 8.0;
             let dir = DVec3::new(rnd(), rnd(), rnd());
@@ -577,6 +582,21 @@ mod tests {
             assert_eq!(scene.any_with(Halves, &ray, mask), occluded, "ray {i}");
             hits += want.is_some() as usize;
             blocked += occluded as usize;
+            batches[i % 3].push((ray, want));
+        }
+        // The interleaved traversal, with either kernel, finds the same hits.
+        for (batch, mask) in batches.iter().zip([ALL_RAYS, 1, 2]) {
+            let rays: Vec<Ray> = batch.iter().map(|b| b.0).collect();
+            let mut out = vec![None; rays.len()];
+            scene.intersect_stream(&rays, mask, &mut out);
+            let mut portable = vec![None; rays.len()];
+            scene.stream_with(Halves, &rays, mask, &mut portable);
+            for (i, ((_, want), (got, port))) in
+                batch.iter().zip(out.iter().zip(&portable)).enumerate()
+            {
+                assert_eq!(&got.map(|h| h.surface()), want, "ray {i} of mask {mask}");
+                assert_eq!(&port.map(|h| h.surface()), want, "ray {i} of mask {mask}");
+            }
         }
         // The rays are worth comparing: many hit, many miss.
         assert!(

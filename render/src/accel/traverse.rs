@@ -160,7 +160,7 @@ impl Bvh {
     /// with an empty stack (`sp = 0`) of `stack_size` entries.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn step(
+    pub(crate) fn step(
         &self,
         k: impl Kernel,
         stack: &mut [MaybeUninit<u64>],
@@ -173,8 +173,26 @@ impl Bvh {
         if *cur & LEAF != 0 {
             let (first, count) = leaf_range(*cur);
             leaf.visit(first, count, tmax);
-        } else if let Some(node) = self.nodes.get(*cur as usize) {
-            let (tn, mask) = k.hit(ray, node, *tmax);
+        } else if self.descend(k, stack, sp, cur, ray, *tmax) {
+            return true;
+        }
+        self.pop(stack, sp, cur, *tmax)
+    }
+
+    /// The node part of [`Bvh::step`]: tests the inner node `cur` and, when the ray
+    /// enters children, pushes the farther ones and makes the nearest `cur` (true).
+    #[inline(always)]
+    pub(crate) fn descend(
+        &self,
+        k: impl Kernel,
+        stack: &mut [MaybeUninit<u64>],
+        sp: &mut usize,
+        cur: &mut u32,
+        ray: &BoxRay,
+        tmax: f32,
+    ) -> bool {
+        if let Some(node) = self.nodes.get(*cur as usize) {
+            let (tn, mask) = k.hit(ray, node, tmax);
             if mask != 0 {
                 let tn = tn.0;
                 let key =
@@ -223,7 +241,20 @@ impl Bvh {
                 return true;
             }
         }
-        let cull = order_bits(*tmax * CULL);
+        false
+    }
+
+    /// The rest of [`Bvh::step`]: the nearest stacked entry not beyond `tmax` (with the
+    /// culling margin) into `cur`; false once none is left.
+    #[inline(always)]
+    pub(crate) fn pop(
+        &self,
+        stack: &[MaybeUninit<u64>],
+        sp: &mut usize,
+        cur: &mut u32,
+        tmax: f32,
+    ) -> bool {
+        let cull = order_bits(tmax * CULL);
         while *sp > 0 {
             *sp -= 1;
             // SAFETY: entries below the stack pointer were written by their push (`sp`

@@ -11,6 +11,7 @@ use super::sampler::{frame_seed, pixel_sample};
 use super::shading::LayerSource;
 use super::view::{ViewSetup, setup};
 use crate::accel::{Blas, BuildQuality, Instance, Ray, Scene, TlasUpdate};
+use crate::camera::CameraRay;
 use crate::camera::PixelRect;
 use crate::film::{Film, quantize};
 use crate::mesh::shading_normal;
@@ -68,6 +69,37 @@ struct ViewSampling<'a> {
     /// A built-in layer reads a normal: without one (and without `details`), a hit's
     /// surface is its point alone, with no normal to normalise.
     normals: bool,
+}
+
+/// Samples traced together in a bucket (`Renderer::sample_batch`): enough rays for the
+/// interleaved traversal to keep its tracks busy, few enough to stay in cache.
+const SAMPLE_BATCH: usize = 256;
+
+/// What the path tracer needs of a sample: the scene, the thread's state, the sample's
+/// id, and the count of discarded samples.
+type SampleShading<'s, 't> = (
+    &'s crate::trace::ShadingScene<'s>,
+    &'t mut TraceThread,
+    SampleId,
+    &'s AtomicU64,
+);
+
+/// A bucket's buffers for [`Renderer::sample_batch`], reused from batch to batch.
+#[derive(Default)]
+struct SampleScratch<'s> {
+    cameras: Vec<CameraRay>,
+    rays: Vec<Ray>,
+    hits: Vec<Option<crate::accel::RayHit<'s>>>,
+}
+
+/// A camera ray as the scene traces it.
+fn scene_ray(cr: &CameraRay) -> Ray {
+    Ray {
+        origin: cr.origin,
+        dir: cr.direction,
+        tmin: cr.tmin,
+        tmax: cr.tmax,
+    }
 }
 
 /// What a frame's views share for shading.
@@ -728,18 +760,75 @@ impl Renderer {
         out
     }
 
-    /// Traces the camera ray through `raster` and hands each layer's values to `put`:
-    /// built-ins from the first hit, `Ci` and AOVs from the path tracer (when `shading`).
+    /// The camera ray through `raster`, with differentials when a layer is path traced.
+    fn camera_ray(view: &ViewSampling<'_>, raster: glam::DVec2) -> CameraRay {
+        if view.traced {
+            view.camera.generate_ray(raster)
+        } else {
+            view.camera.generate_ray_undifferentiated(raster)
+        }
+    }
+
+    /// Traces the camera ray through `raster` and hands each layer's values to `put`
+    /// (see [`Renderer::shade_sample`]).
     fn sample(
         &self,
         view: &ViewSampling<'_>,
         raster: glam::DVec2,
-        shading: Option<(
-            &crate::trace::ShadingScene<'_>,
-            &mut TraceThread,
-            SampleId,
-            &AtomicU64,
-        )>,
+        shading: Option<SampleShading<'_, '_>>,
+        values: &mut Vec<f32>,
+        put: impl FnMut(usize, &[f32]),
+    ) {
+        let cr = Self::camera_ray(view, raster);
+        let hit = if view.first_hit {
+            (self.scene).intersect_masked(&scene_ray(&cr), nodal_shadevm::vm::ray::CAMERA)
+        } else {
+            None
+        };
+        self.shade_sample(view, &cr, hit, shading, values, put);
+    }
+
+    /// The samples at `rasters` (with their ids, for the path tracer's random numbers),
+    /// their camera rays' first hits traced together (`Scene::intersect_stream`), each
+    /// sample's values handed to `put` with its raster position.
+    #[allow(clippy::too_many_arguments)]
+    fn sample_batch<'s>(
+        &'s self,
+        view: &ViewSampling<'_>,
+        samples: &[(glam::DVec2, SampleId)],
+        shading: Option<(&crate::trace::ShadingScene<'_>, &AtomicU64)>,
+        tt: &mut TraceThread,
+        scratch: &mut SampleScratch<'s>,
+        values: &mut Vec<f32>,
+        mut put: impl FnMut(glam::DVec2, usize, &[f32]),
+    ) {
+        scratch.cameras.clear();
+        (scratch.cameras).extend(samples.iter().map(|s| Self::camera_ray(view, s.0)));
+        scratch.hits.clear();
+        scratch.hits.resize(samples.len(), None);
+        if view.first_hit {
+            scratch.rays.clear();
+            scratch.rays.extend(scratch.cameras.iter().map(scene_ray));
+            (self.scene).intersect_stream(
+                &scratch.rays,
+                nodal_shadevm::vm::ray::CAMERA,
+                &mut scratch.hits,
+            );
+        }
+        for ((&(raster, id), cr), hit) in samples.iter().zip(&scratch.cameras).zip(&scratch.hits) {
+            let sh = shading.map(|(sc, lost)| (sc, &mut *tt, id, lost));
+            self.shade_sample(view, cr, *hit, sh, values, |li, v| put(raster, li, v));
+        }
+    }
+
+    /// Hands each layer's values of a camera ray to `put`: built-ins from its first hit
+    /// `hit`, `Ci` and AOVs from the path tracer (when `shading`).
+    fn shade_sample(
+        &self,
+        view: &ViewSampling<'_>,
+        cr: &CameraRay,
+        hit: Option<crate::accel::RayHit<'_>>,
+        shading: Option<SampleShading<'_, '_>>,
         values: &mut Vec<f32>,
         mut put: impl FnMut(usize, &[f32]),
     ) {
@@ -749,26 +838,10 @@ impl Renderer {
             kinds,
             layer_groups,
             traced,
-            first_hit,
+            first_hit: _,
             details,
             normals,
         } = *view;
-        let cr = if traced {
-            camera.generate_ray(raster)
-        } else {
-            camera.generate_ray_undifferentiated(raster)
-        };
-        let hit = if first_hit {
-            let ray = Ray {
-                origin: cr.origin,
-                dir: cr.direction,
-                tmin: cr.tmin,
-                tmax: cr.tmax,
-            };
-            (self.scene).intersect_masked(&ray, nodal_shadevm::vm::ray::CAMERA)
-        } else {
-            None
-        };
         let surface = hit.map(|h| self.surface(&h, camera, details, normals));
         let mut path = None;
         let mut scene = None;
@@ -776,7 +849,7 @@ impl Renderer {
             scene = Some(sc);
             if traced {
                 let mut rng = crate::trace::rng::Rng::for_sample(id.x, id.y, id.index, id.seed);
-                let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, &cr, &mut rng);
+                let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, cr, &mut rng);
                 if r.discarded {
                     lost.fetch_add(1, Ordering::Relaxed);
                 }
@@ -1082,24 +1155,35 @@ impl Renderer {
                     };
                     let mut values = Vec::new();
                     let mut tt = thread();
+                    let mut scratch = SampleScratch::default();
+                    let mut batch = Vec::with_capacity(SAMPLE_BATCH);
                     let mut n = 0u64;
-                    for (x, y) in tile.sample_region().pixels() {
-                        for i in first..first + count {
-                            let raster = pixel_sample(x, y, i, seed);
+                    let sh = shading.as_ref().map(|sc| (sc, frame.discarded));
+                    let samples = (tile.sample_region().pixels()).flat_map(|(x, y)| {
+                        (first..first + count).map(move |i| {
                             let id = SampleId {
                                 x,
                                 y,
                                 index: i,
                                 seed,
                             };
-                            let sh = shading
-                                .as_ref()
-                                .map(|sc| (sc, &mut tt, id, frame.discarded));
-                            self.sample(&sampling, raster, sh, &mut values, |li, v| {
-                                tile.splat(li, raster, v)
-                            });
-                            n += 1;
-                        }
+                            (pixel_sample(x, y, i, seed), id)
+                        })
+                    });
+                    let mut samples = samples.peekable();
+                    while samples.peek().is_some() {
+                        batch.clear();
+                        batch.extend(samples.by_ref().take(SAMPLE_BATCH));
+                        self.sample_batch(
+                            &sampling,
+                            &batch,
+                            sh,
+                            &mut tt,
+                            &mut scratch,
+                            &mut values,
+                            |raster, li, v| tile.splat(li, raster, v),
+                        );
+                        n += batch.len() as u64;
                     }
                     rays.fetch_add(n, Ordering::Relaxed);
                     let data = {
