@@ -252,6 +252,12 @@ impl ShadingContext {
             }
         };
         let f = &mut self.regs.f;
+        // A float noise of a point without derivatives (a pattern's octaves), straight to the
+        // kernel: the general path below is generic over domains, periods and results.
+        if op.dst.n == 1 && op.p.n == 3 && op.t.is_none() && !op.periodic && !op.dst.has_derivs() {
+            f[op.dst.off as usize] = kind.eval(get3(f, op.p));
+            return;
+        }
         let derivs = op.dst.has_derivs();
         let vector = op.dst.n == 3;
         let per = |o: Option<F>| o.map(|o| (get(f, o, 0), get3(f, o)));
