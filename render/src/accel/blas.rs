@@ -133,7 +133,7 @@ impl Blas {
                 }
             }
         }
-        let mut bvh = Bvh::build(&boxes, &ids, quality);
+        let mut bvh = Bvh::build(&boxes, &ids, quality, LEAF_SIZE);
         drop(boxes);
         let packets = packets(&bvh.order, |t| {
             fetch(positions, point_count, triangles[t as usize])

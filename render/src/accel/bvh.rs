@@ -11,18 +11,19 @@ use obvhs::bvh2::leaf_collapser::collapse;
 use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::ploc::PlocBuilder;
 
-/// A child reference: an inner node's index, or a leaf (`LEAF` set) of up to 4 slots
-/// starting at a multiple of 4 (a BLAS keeps each leaf's triangles in one packet): its
-/// first slot / 4 in bits 2..31 and its slot count − 1 in bits 0..2.
+/// A child reference: an inner node's index, or a leaf (`LEAF` set) of up to a unit of
+/// slots, starting at a multiple of the unit (`Bvh::unit_shift`: a BLAS's unit is 4 slots,
+/// so that each leaf's triangles are one packet; a TLAS's is 1, so its instance slots are
+/// dense): its first slot / unit in bits 2..31 and its slot count − 1 in bits 0..2.
 pub(crate) const LEAF: u32 = 1 << 31;
 /// An unused lane (its box is empty, so no ray reaches it).
 pub(crate) const NO_CHILD: u32 = u32::MAX;
 /// Padding in `Bvh::order` after a leaf of fewer than 4 slots.
 pub(crate) const NO_PRIM: u32 = u32::MAX;
-/// Primitives a BVH can hold (leaf references address 2^29 packets of 4): beyond, the
-/// rest are left out.
+/// Primitives a BVH can hold (leaf references address 2^29 units, and a leaf of one
+/// primitive takes a unit): beyond, the rest are left out.
 pub(crate) const MAX_PRIMS: usize = 1 << 28;
-/// Slots one leaf holds: the width of a triangle packet.
+/// Slots one BLAS leaf holds: the width of a triangle packet (the largest unit).
 pub(crate) const LEAF_SIZE: usize = 4;
 /// Children per node: 8 is one AVX register per box plane (on CPUs without AVX, two SSE
 /// halves), and against 4 it takes a third fewer levels to reach a leaf.
@@ -47,14 +48,8 @@ impl Lanes {
     }
 }
 
-fn leaf_ref(first: usize, count: usize) -> u32 {
-    LEAF | ((first / LEAF_SIZE) as u32) << 2 | (count as u32 - 1)
-}
-
-/// (first slot, count) of a leaf reference.
-#[inline(always)]
-pub(crate) fn leaf_range(r: u32) -> (u32, u32) {
-    (((r & !LEAF) >> 2) * LEAF_SIZE as u32, (r & 3) + 1)
+fn leaf_ref(first: usize, count: usize, unit_shift: u32) -> u32 {
+    LEAF | ((first >> unit_shift) as u32) << 2 | (count as u32 - 1)
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -98,6 +93,9 @@ pub(crate) struct Bvh {
     /// Stack entries a traversal can need (`WIDTH − 1` per level below the root, plus
     /// one).
     pub stack_size: usize,
+    /// log2 of the slots of a leaf unit: leaves hold at most one unit and start at a
+    /// multiple of it, padded with `NO_PRIM`.
+    pub unit_shift: u32,
 }
 
 /// Each node's place in its parent and each leaf's in its node, as `node · WIDTH + lane`
@@ -106,7 +104,7 @@ pub(crate) struct Bvh {
 pub(crate) struct Links {
     /// Node index → where it hangs.
     node: Vec<u32>,
-    /// Leaf (first slot / `LEAF_SIZE`) → where it hangs.
+    /// Leaf (first slot / unit) → where it hangs.
     leaf: Vec<u32>,
 }
 
@@ -136,15 +134,17 @@ pub(crate) fn pad(b: Aabb) -> Aabb {
 
 impl Bvh {
     /// Builds over `boxes`, where `boxes[i]` bounds primitive `ids[i]`; every box must be
-    /// finite and non-empty. Only the first `MAX_PRIMS` are used. Runs in the current
-    /// rayon pool.
-    pub(crate) fn build(boxes: &[Aabb], ids: &[u32], quality: BuildQuality) -> Bvh {
+    /// finite and non-empty, with leaves of at most `unit` slots (1, 2 or `LEAF_SIZE`).
+    /// Only the first `MAX_PRIMS` are used. Runs in the current rayon pool.
+    pub(crate) fn build(boxes: &[Aabb], ids: &[u32], quality: BuildQuality, unit: usize) -> Bvh {
         let n = boxes.len().min(ids.len()).min(MAX_PRIMS);
         let (boxes, ids) = (&boxes[..n], &ids[..n]);
         if boxes.is_empty() {
             return Bvh::default();
         }
-        let p = quality.params();
+        let unit = unit.clamp(1, LEAF_SIZE).next_power_of_two();
+        let mut p = quality.params();
+        p.max_prims_per_leaf = unit as u32;
         // obvhs leaves index `primitive_indices`, which equals the ids given only when
         // these are 0..n: build over positions in `boxes`, then map to `ids`.
         let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
@@ -162,7 +162,7 @@ impl Bvh {
             p.reinsertion_batch_ratio * p.post_collapse_reinsertion_batch_ratio_multiplier,
             None,
         );
-        let mut bvh = Bvh::from_bvh2(&bvh2);
+        let mut bvh = Bvh::from_bvh2(&bvh2, unit.trailing_zeros());
         for slot in &mut bvh.order {
             if *slot != NO_PRIM {
                 *slot = ids[*slot as usize];
@@ -174,12 +174,13 @@ impl Bvh {
     /// Collapses a BVH2: each node takes its two children, then repeatedly opens the
     /// inner child of largest surface area until it has `WIDTH` (the usual SAH-greedy
     /// collapse). Leaves get their primitives copied to `order` in traversal order, each
-    /// leaf at a multiple of 4. Boxes are left for `refit` to fill.
-    fn from_bvh2(b2: &Bvh2) -> Bvh {
+    /// leaf at a multiple of the unit. Boxes are left for `refit` to fill.
+    fn from_bvh2(b2: &Bvh2, unit_shift: u32) -> Bvh {
         let mut out = Bvh {
             nodes: vec![Node::EMPTY],
-            order: Vec::with_capacity(b2.primitive_indices.len() * 2),
+            order: Vec::with_capacity(b2.primitive_indices.len() << unit_shift.min(1)),
             stack_size: 1,
+            unit_shift,
         };
         let Some(root) = b2.nodes.first() else {
             return Bvh::default();
@@ -234,14 +235,21 @@ impl Bvh {
         out
     }
 
-    /// A reference to `prims`, appended to `order`: one leaf, or (past `LEAF_SIZE`, which
+    /// (first slot, count) of a leaf reference.
+    #[inline(always)]
+    pub(crate) fn leaf_range(&self, r: u32) -> (u32, u32) {
+        (((r & !LEAF) >> 2) << self.unit_shift, (r & 3) + 1)
+    }
+
+    /// A reference to `prims`, appended to `order`: one leaf, or (past a unit, which
     /// our build parameters never produce) a subtree of leaves.
     fn leaf(&mut self, prims: &[u32], d: usize, depth: &mut usize) -> u32 {
-        if prims.len() <= LEAF_SIZE {
+        let unit = 1usize << self.unit_shift;
+        if prims.len() <= unit {
             let first = self.order.len();
             self.order.extend_from_slice(prims);
-            self.order.resize(first + LEAF_SIZE, NO_PRIM);
-            return leaf_ref(first, prims.len().max(1));
+            self.order.resize(first + unit, NO_PRIM);
+            return leaf_ref(first, prims.len().max(1), self.unit_shift);
         }
         let id = self.nodes.len();
         self.nodes.push(Node::EMPTY);
@@ -269,7 +277,7 @@ impl Bvh {
         if child == NO_CHILD {
             empty_box()
         } else if child & LEAF != 0 {
-            let (first, count) = leaf_range(child);
+            let (first, count) = self.leaf_range(child);
             let first = first as usize;
             let ids = self.order.get(first..first + count as usize).unwrap_or(&[]);
             let b = (ids.iter().enumerate()).fold(empty_box(), |b, (k, &id)| {
@@ -289,7 +297,7 @@ impl Bvh {
     pub(crate) fn links(&self) -> Links {
         let mut links = Links {
             node: vec![NO_CHILD; self.nodes.len()],
-            leaf: vec![NO_CHILD; self.order.len().div_ceil(LEAF_SIZE)],
+            leaf: vec![NO_CHILD; self.order.len() >> self.unit_shift],
         };
         for (i, n) in self.nodes.iter().enumerate() {
             for (lane, &child) in n.child.iter().enumerate() {
@@ -298,7 +306,7 @@ impl Bvh {
                     continue;
                 }
                 if child & LEAF != 0 {
-                    links.leaf[leaf_range(child).0 as usize / LEAF_SIZE] = at;
+                    links.leaf[self.leaf_range(child).0 as usize >> self.unit_shift] = at;
                 } else {
                     links.node[child as usize] = at;
                 }
@@ -317,7 +325,7 @@ impl Bvh {
         slot_box: impl Fn(usize, u32) -> Aabb,
     ) {
         for slot in slots {
-            let Some(&(mut at)) = links.leaf.get(slot / LEAF_SIZE) else {
+            let Some(&(mut at)) = links.leaf.get(slot >> self.unit_shift) else {
                 continue;
             };
             while at != NO_CHILD {
@@ -346,11 +354,12 @@ pub(crate) mod tests {
             nodes: vec![Node::EMPTY; depth],
             order: Vec::new(),
             stack_size: (WIDTH - 1) * depth + 1,
+            unit_shift: 2,
         };
         for i in 0..depth {
             let first = bvh.order.len();
             bvh.order.extend([i as u32, NO_PRIM, NO_PRIM, NO_PRIM]);
-            bvh.nodes[i].child[0] = leaf_ref(first, 1);
+            bvh.nodes[i].child[0] = leaf_ref(first, 1, 2);
             if i + 1 < depth {
                 bvh.nodes[i].child[1] = (i + 1) as u32;
             }
@@ -385,7 +394,7 @@ pub(crate) mod tests {
                     continue;
                 }
                 if c & LEAF != 0 {
-                    let (first, count) = leaf_range(c);
+                    let (first, count) = bvh.leaf_range(c);
                     for s in first..first + count {
                         seen[s as usize] += 1;
                     }
@@ -415,25 +424,47 @@ pub(crate) mod tests {
     #[test]
     fn builds_cover_every_primitive_once() {
         for n in [1, 2, 3, 5, 17, 1000] {
-            for q in [BuildQuality::Fast, BuildQuality::High] {
+            for (q, unit) in [
+                (BuildQuality::Fast, LEAF_SIZE),
+                (BuildQuality::High, LEAF_SIZE),
+                (BuildQuality::Fast, 1),
+                (BuildQuality::High, 2),
+            ] {
                 let boxes = unit_boxes(n);
                 let ids: Vec<u32> = (0..n as u32).map(|i| 3 * i + 1).collect();
-                let mut bvh = Bvh::build(&boxes, &ids, q);
+                let mut bvh = Bvh::build(&boxes, &ids, q, unit);
+                assert_eq!(bvh.order.len() % unit, 0);
+                if unit == 1 {
+                    // Dense: no padding.
+                    assert_eq!(bvh.order.len(), n);
+                }
                 bvh.refit(|_, id| boxes[(id as usize - 1) / 3]);
                 check(&bvh, n, &ids);
                 let b = bvh.bounds();
                 assert!(b.min.x < 0.0 && b.max.x > n as f32 - 0.5);
             }
         }
-        assert!(Bvh::build(&[], &[], BuildQuality::Fast).nodes.is_empty());
+        assert!(
+            Bvh::build(&[], &[], BuildQuality::Fast, LEAF_SIZE)
+                .nodes
+                .is_empty()
+        );
     }
 
     #[test]
     fn refitting_the_moved_slots_equals_refitting_everything() {
-        for n in [1, 5, 300, 5000] {
+        for (n, unit) in [
+            (1, 4),
+            (5, 4),
+            (300, 4),
+            (5000, 4),
+            (5, 1),
+            (300, 1),
+            (5000, 1),
+        ] {
             let mut boxes = unit_boxes(n);
             let ids: Vec<u32> = (0..n as u32).collect();
-            let mut bvh = Bvh::build(&boxes, &ids, BuildQuality::Fast);
+            let mut bvh = Bvh::build(&boxes, &ids, BuildQuality::Fast, unit);
             bvh.refit(|_, id| boxes[id as usize]);
             let links = bvh.links();
             let mut moved = Vec::new();
@@ -463,6 +494,7 @@ pub(crate) mod tests {
             nodes: vec![Node::EMPTY],
             order: Vec::new(),
             stack_size: 1,
+            unit_shift: 2,
         };
         let mut depth = 1;
         let prims: Vec<u32> = (0..40).collect();
@@ -471,7 +503,7 @@ pub(crate) mod tests {
         let boxes = unit_boxes(40);
         bvh.refit(|_, id| boxes[id as usize]);
         check(&bvh, 40, &prims);
-        assert_eq!(leaf_range(leaf_ref(12344, 4)), (12344, 4));
+        assert_eq!(bvh.leaf_range(leaf_ref(12344, 4, 2)), (12344, 4));
         assert_eq!(bvh.order.len() % LEAF_SIZE, 0);
     }
 

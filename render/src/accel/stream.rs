@@ -9,7 +9,7 @@
 //! same, bit for bit.
 
 use super::blas::Blas;
-use super::bvh::{Bvh, LEAF, Node, leaf_range};
+use super::bvh::{Bvh, LEAF, Node};
 use super::hit::RayHit;
 use super::kernel::{Dispatched, Kernel, dispatch};
 use super::ray::{LocalRay, LocalRays, Ray};
@@ -187,7 +187,7 @@ impl<'s, 'r> Track<'s, 'r> {
             return self.pop_tlas(scene);
         }
         if self.tlas_cur & LEAF != 0 {
-            let (first, count) = leaf_range(self.tlas_cur);
+            let (first, count) = scene.tlas.leaf_range(self.tlas_cur);
             (self.next, self.end) = (first, first + count);
             self.pop_pending = true;
             return true;
@@ -288,7 +288,7 @@ fn prefetch_node(bvh: &Bvh, cur: u32) {
 #[inline(always)]
 fn prefetch_blas(blas: &Blas, bvh: &Bvh, cur: u32) {
     if cur & LEAF != 0 {
-        let (first, _) = leaf_range(cur);
+        let (first, _) = bvh.leaf_range(cur);
         prefetch(blas.packet_ptr(first), size_of::<Packet>());
     } else {
         prefetch_node(bvh, cur);
@@ -299,7 +299,7 @@ fn prefetch_blas(blas: &Blas, bvh: &Bvh, cur: u32) {
 #[inline(always)]
 fn prefetch_tlas(scene: &Scene, cur: u32) {
     if cur & LEAF != 0 {
-        let (first, count) = leaf_range(cur);
+        let (first, count) = scene.tlas.leaf_range(cur);
         if let Some(h) = scene.hot.get(first as usize) {
             prefetch((h as *const Hot).cast(), size_of::<Hot>() * count as usize);
         }

@@ -13,7 +13,7 @@
 //! The box test itself is the [`Kernel`] the query was dispatched with (AVX or two
 //! 4-lane halves).
 
-use super::bvh::{Bvh, LEAF, Lanes, Node, WIDTH, leaf_range};
+use super::bvh::{Bvh, LEAF, Lanes, Node, WIDTH};
 use super::kernel::Kernel;
 use glam::Vec3A;
 use std::mem::MaybeUninit;
@@ -171,7 +171,7 @@ impl Bvh {
         leaf: &mut impl Closest,
     ) -> bool {
         if *cur & LEAF != 0 {
-            let (first, count) = leaf_range(*cur);
+            let (first, count) = self.leaf_range(*cur);
             leaf.visit(first, count, tmax);
         } else if self.descend(k, stack, sp, cur, ray, *tmax) {
             return true;
@@ -308,7 +308,7 @@ impl Bvh {
             // SAFETY: entries below the stack pointer were written by their push.
             let cur = unsafe { stack[sp].assume_init() };
             if cur & LEAF != 0 {
-                let (first, count) = leaf_range(cur);
+                let (first, count) = self.leaf_range(cur);
                 if leaf.visit(first, count, tmax) {
                     return true;
                 }
