@@ -12,7 +12,7 @@ use super::blas::Blas;
 use super::bvh::{Bvh, LEAF, Node};
 use super::hit::RayHit;
 use super::kernel::{Dispatched, Kernel, dispatch};
-use super::ray::{LocalRay, LocalRays, Ray};
+use super::ray::{LocalRay, LocalRays, Ray, WorldRay};
 use super::scene::{Hot, Scene, world_ray};
 use super::triangle::{Packet, TriHit};
 use std::mem::MaybeUninit;
@@ -53,13 +53,15 @@ impl Scene {
             }
             return;
         }
+        // The next ray that can hit anything, as (index, world ray); the others get
+        // their `None` on the way.
         let mut next = 0usize;
-        let start = |next: &mut usize, out: &mut [Option<RayHit<'s>>]| {
-            while *next < n {
-                let i = *next;
-                *next += 1;
-                match Track::new(self, &rays[i], i, mask) {
-                    Some(t) => return Some(t),
+        let mut upcoming = |out: &mut [Option<RayHit<'s>>]| {
+            while next < n {
+                let i = next;
+                next += 1;
+                match world_ray(&rays[i]).filter(|_| !self.tlas.nodes.is_empty()) {
+                    Some(w) => return Some((i, w)),
                     None => out[i] = None,
                 }
             }
@@ -67,7 +69,7 @@ impl Scene {
         };
         let mut tracks: [Option<Track<'s, '_>>; TRACKS] = std::array::from_fn(|_| None);
         for t in &mut tracks {
-            *t = start(&mut next, out);
+            *t = upcoming(out).map(|(i, w)| Track::new(&rays[i], i, w, mask));
         }
         loop {
             let mut live = false;
@@ -76,7 +78,11 @@ impl Scene {
                 live = true;
                 if !t.advance(k, self) {
                     out[t.index] = t.result(self);
-                    *slot = start(&mut next, out);
+                    // Restarted in place: a track is some 2 KB to move.
+                    match upcoming(out) {
+                        Some((i, w)) => t.restart(&rays[i], i, w),
+                        None => *slot = None,
+                    }
                 }
             }
             if !live {
@@ -112,14 +118,9 @@ struct Track<'s, 'r> {
 }
 
 impl<'s, 'r> Track<'s, 'r> {
-    /// `None` for a ray that hits nothing before it starts (unusable, or an empty scene).
     #[inline(always)]
-    fn new(scene: &'s Scene, ray: &'r Ray, index: usize, mask: u32) -> Option<Track<'s, 'r>> {
-        let world = world_ray(ray)?;
-        if scene.tlas.nodes.is_empty() {
-            return None;
-        }
-        Some(Track {
+    fn new(ray: &'r Ray, index: usize, world: WorldRay, mask: u32) -> Track<'s, 'r> {
+        Track {
             ray,
             index,
             mask,
@@ -138,7 +139,16 @@ impl<'s, 'r> Track<'s, 'r> {
             blas_stack: [MaybeUninit::uninit(); DEPTH],
             blas_sp: 0,
             blas_cur: 0,
-        })
+        }
+    }
+
+    /// [`Track::new`] over this one, leaving its stacks as they are.
+    #[inline(always)]
+    fn restart(&mut self, ray: &'r Ray, index: usize, world: WorldRay) {
+        (self.ray, self.index, self.tmax, self.best) = (ray, index, world.tmax, None);
+        self.rays = LocalRays::new(world);
+        (self.tlas_sp, self.tlas_cur, self.pop_pending) = (0, 0, false);
+        (self.next, self.end, self.blas) = (0, 0, None);
     }
 
     fn result(&self, scene: &'s Scene) -> Option<RayHit<'s>> {
