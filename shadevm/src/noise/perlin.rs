@@ -136,13 +136,8 @@ fn perlin3<T: Scalar, const N: usize>(x: T, y: T, z: T, lat: &Lattice) -> [T; N]
     #[cfg(target_arch = "x86_64")]
     if !T::HAS_DERIVS {
         let p = [x, y, z].map(T::value);
-        let r = if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the CPU has AVX, just checked (the detection is cached).
-            unsafe { super::perlin_sse2::perlin3_avx::<N>(p[0], p[1], p[2], lat) }
-        } else {
-            // SAFETY: SSE2 is part of every x86-64 target, so the kernel's instructions exist.
-            unsafe { super::perlin_sse2::perlin3::<N>(p[0], p[1], p[2], lat) }
-        };
+        // SAFETY: SSE2 is part of every x86-64 target, so the kernel's instructions exist.
+        let r = unsafe { super::perlin_sse2::perlin3::<N>(p[0], p[1], p[2], lat) };
         return r.map(T::constant);
     }
     let (xi, fx) = split(x);
@@ -228,9 +223,8 @@ fn offsets<T: Scalar, const N: usize>(frac: [T; N], k: usize) -> [T; N] {
 mod tests {
     use super::*;
 
-    /// The SSE2 kernel, and its AVX build when the CPU has AVX, give the scalar one's bits:
-    /// values and vector components, on an unbounded and a periodic lattice, at ordinary,
-    /// negative, huge and non-finite points.
+    /// The SSE2 kernel gives the scalar one's bits: values and vector components, on an
+    /// unbounded and a periodic lattice, at ordinary, negative, huge and non-finite points.
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn sse2_kernel_equals_the_scalar_one() {
@@ -269,30 +263,10 @@ mod tests {
             for lat in &lattices {
                 let [x, y, z] = p;
                 let bits = |v: &[f32]| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
-                let (one, three) = (scalar::<1>(p, lat), scalar::<3>(p, lat));
-                // SAFETY: SSE2 is part of every x86-64 target.
-                let sse2 = unsafe {
-                    (
-                        super::super::perlin_sse2::perlin3::<1>(x, y, z, lat),
-                        super::super::perlin_sse2::perlin3::<3>(x, y, z, lat),
-                    )
-                };
-                assert_eq!(bits(&sse2.0), bits(&one), "{p:?} {lat:?}");
-                assert_eq!(bits(&sse2.1), bits(&three), "{p:?} {lat:?}");
-                if std::arch::is_x86_feature_detected!("avx") {
-                    // SAFETY: the CPU has AVX, just checked.
-                    let avx = unsafe {
-                        (
-                            super::super::perlin_sse2::perlin3_avx::<1>(x, y, z, lat),
-                            super::super::perlin_sse2::perlin3_avx::<3>(x, y, z, lat),
-                        )
-                    };
-                    assert_eq!(bits(&avx.0), bits(&one), "{p:?} {lat:?}");
-                    assert_eq!(bits(&avx.1), bits(&three), "{p:?} {lat:?}");
-                }
-                // And the dispatching kernel the noises call.
-                let via: [f32; 3] = perlin3(x, y, z, lat);
-                assert_eq!(bits(&via), bits(&three), "{p:?} {lat:?}");
+                let one: [f32; 1] = perlin3(x, y, z, lat);
+                let three: [f32; 3] = perlin3(x, y, z, lat);
+                assert_eq!(bits(&one), bits(&scalar::<1>(p, lat)), "{p:?} {lat:?}");
+                assert_eq!(bits(&three), bits(&scalar::<3>(p, lat)), "{p:?} {lat:?}");
             }
         }
     }

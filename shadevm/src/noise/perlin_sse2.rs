@@ -4,8 +4,7 @@
 //!
 //! Each lane runs the scalar kernel's operations in its order (integer lookup3 steps; float
 //! multiplies, adds and sign flips, which SSE rounds as the scalar instructions do), so the
-//! bits are the scalar kernel's; `tests` compares the two. A second build of the same
-//! kernel for AVX ([`perlin3_avx`]) runs where the CPU has it, with the same results.
+//! bits are the scalar kernel's; `tests` compares the two.
 
 use super::periodic::Lattice;
 use super::perlin::SCALE3;
@@ -118,78 +117,59 @@ fn fade(t: __m128) -> __m128 {
     _mm_mul_ps(t3, inner)
 }
 
-/// The kernel of [`perlin3`] and [`perlin3_avx`], stamped into each so that each compiles
-/// it for its own target features (a function in common would be called, not inlined,
-/// from the AVX one); `N`, the components, is the enclosing function's.
-macro_rules! kernel {
-    ($x:ident, $y:ident, $z:ident, $lat:ident) => {{
-        let (x, y, z, lat): (f32, f32, f32, &Lattice) = ($x, $y, $z, $lat);
-        // Lanes x, y, z: the split and the fade curves of the three axes at once.
-        let (cell, frac) = floorfrac(_mm_setr_ps(x, y, z, 0.0));
-        let fades = fade(frac);
-        // The offsets from the far corners.
-        let far = _mm_sub_ps(frac, _mm_set1_ps(1.0));
-        let cell = [
-            _mm_cvtsi128_si32(cell),
-            _mm_cvtsi128_si32(_mm_shuffle_epi32::<0b01_01_01_01>(cell)),
-            _mm_cvtsi128_si32(_mm_shuffle_epi32::<0b10_10_10_10>(cell)),
-        ];
-        let edges = lat.edges(cell);
-        let [[x0, x1], [y0, y1], [z0, z1]] = edges.map(|e| e.map(|w| w as i32));
-        // Lane k is corner k (low z) or k + 4 (high z): x steps with bit 0, y with bit 1.
-        let s = _mm_set1_epi32(super::hash::seed(3) as i32);
-        let a = _mm_add_epi32(_mm_setr_epi32(x0, x1, x0, x1), s);
-        let b = _mm_add_epi32(_mm_setr_epi32(y0, y0, y1, y1), s);
-        let lo = bjfinal(a, b, _mm_add_epi32(_mm_set1_epi32(z0), s));
-        let hi = bjfinal(a, b, _mm_add_epi32(_mm_set1_epi32(z1), s));
-        // fx gx fy gy, then the offsets of each corner's lane.
-        let xy = _mm_unpacklo_ps(frac, far);
-        let rx = _mm_castps_si128(_mm_shuffle_ps::<0b01_00_01_00>(xy, xy));
-        let ry = _mm_castps_si128(_mm_shuffle_ps::<0b11_11_10_10>(xy, xy));
-        let (rz0, rz1) = (
-            _mm_castps_si128(_mm_shuffle_ps::<0b10_10_10_10>(frac, frac)),
-            _mm_castps_si128(_mm_shuffle_ps::<0b10_10_10_10>(far, far)),
-        );
-        let (u, w) = (
-            _mm_shuffle_ps::<0b00_00_00_00>(fades, fades),
-            _mm_shuffle_ps::<0b10_10_10_10>(fades, fades),
-        );
-        let v = _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(fades, fades));
-        let mut out = [0.0; N];
-        for (c, o) in out.iter_mut().enumerate() {
-            // Byte c of each hash picks component c's gradient.
-            let shift = _mm_cvtsi32_si128(8 * c as i32);
-            let g0 = grad3(_mm_srl_epi32(lo, shift), rx, ry, rz0);
-            let g1 = grad3(_mm_srl_epi32(hi, shift), rx, ry, rz1);
-            // Along z: lanes (0,4) (1,5) (2,6) (3,7).
-            let xy = lerp(g0, g1, w);
-            // Along x: (xy0, xy1) and (xy2, xy3).
-            let even = _mm_shuffle_ps::<0b00_00_10_00>(xy, xy);
-            let odd = _mm_shuffle_ps::<0b00_00_11_01>(xy, xy);
-            let xx = lerp(even, odd, u);
-            let (xx0, xx1) = (
-                _mm_cvtss_f32(xx),
-                _mm_cvtss_f32(_mm_shuffle_ps::<0b00_00_00_01>(xx, xx)),
-            );
-            *o = super::dual::lerp(xx0, xx1, v) * SCALE3;
-        }
-        out
-    }};
-}
-
 /// `perlin::perlin3` of plain floats at (`x`, `y`, `z`): the first `N` components. The
 /// coordinates come in registers and the whole kernel is here, so nothing goes through
 /// memory between the caller's stores and this code's loads (a store-forwarding stall).
 #[target_feature(enable = "sse2")]
 pub(super) fn perlin3<const N: usize>(x: f32, y: f32, z: f32, lat: &Lattice) -> [f32; N] {
-    kernel!(x, y, z, lat)
-}
-
-/// [`perlin3`] compiled for AVX: the same SSE operations on the same lanes in AVX's
-/// three-operand encodings, which need no register copy before each operation that would
-/// overwrite an operand still needed (a quarter of the SSE2 build's instructions). Same
-/// operations, same bits; no FMA (not enabled), so nothing is contracted.
-#[target_feature(enable = "avx")]
-pub(super) fn perlin3_avx<const N: usize>(x: f32, y: f32, z: f32, lat: &Lattice) -> [f32; N] {
-    kernel!(x, y, z, lat)
+    // Lanes x, y, z: the split and the fade curves of the three axes at once.
+    let (cell, frac) = floorfrac(_mm_setr_ps(x, y, z, 0.0));
+    let fades = fade(frac);
+    // The offsets from the far corners.
+    let far = _mm_sub_ps(frac, _mm_set1_ps(1.0));
+    let cell = [
+        _mm_cvtsi128_si32(cell),
+        _mm_cvtsi128_si32(_mm_shuffle_epi32::<0b01_01_01_01>(cell)),
+        _mm_cvtsi128_si32(_mm_shuffle_epi32::<0b10_10_10_10>(cell)),
+    ];
+    let edges = lat.edges(cell);
+    let [[x0, x1], [y0, y1], [z0, z1]] = edges.map(|e| e.map(|w| w as i32));
+    // Lane k is corner k (low z) or k + 4 (high z): x steps with bit 0, y with bit 1.
+    let s = _mm_set1_epi32(super::hash::seed(3) as i32);
+    let a = _mm_add_epi32(_mm_setr_epi32(x0, x1, x0, x1), s);
+    let b = _mm_add_epi32(_mm_setr_epi32(y0, y0, y1, y1), s);
+    let lo = bjfinal(a, b, _mm_add_epi32(_mm_set1_epi32(z0), s));
+    let hi = bjfinal(a, b, _mm_add_epi32(_mm_set1_epi32(z1), s));
+    // fx gx fy gy, then the offsets of each corner's lane.
+    let xy = _mm_unpacklo_ps(frac, far);
+    let rx = _mm_castps_si128(_mm_shuffle_ps::<0b01_00_01_00>(xy, xy));
+    let ry = _mm_castps_si128(_mm_shuffle_ps::<0b11_11_10_10>(xy, xy));
+    let (rz0, rz1) = (
+        _mm_castps_si128(_mm_shuffle_ps::<0b10_10_10_10>(frac, frac)),
+        _mm_castps_si128(_mm_shuffle_ps::<0b10_10_10_10>(far, far)),
+    );
+    let (u, w) = (
+        _mm_shuffle_ps::<0b00_00_00_00>(fades, fades),
+        _mm_shuffle_ps::<0b10_10_10_10>(fades, fades),
+    );
+    let v = _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(fades, fades));
+    let mut out = [0.0; N];
+    for (c, o) in out.iter_mut().enumerate() {
+        // Byte c of each hash picks component c's gradient.
+        let shift = _mm_cvtsi32_si128(8 * c as i32);
+        let g0 = grad3(_mm_srl_epi32(lo, shift), rx, ry, rz0);
+        let g1 = grad3(_mm_srl_epi32(hi, shift), rx, ry, rz1);
+        // Along z: lanes (0,4) (1,5) (2,6) (3,7).
+        let xy = lerp(g0, g1, w);
+        // Along x: (xy0, xy1) and (xy2, xy3).
+        let even = _mm_shuffle_ps::<0b00_00_10_00>(xy, xy);
+        let odd = _mm_shuffle_ps::<0b00_00_11_01>(xy, xy);
+        let xx = lerp(even, odd, u);
+        let (xx0, xx1) = (
+            _mm_cvtss_f32(xx),
+            _mm_cvtss_f32(_mm_shuffle_ps::<0b00_00_00_01>(xx, xx)),
+        );
+        *o = super::dual::lerp(xx0, xx1, v) * SCALE3;
+    }
+    out
 }
