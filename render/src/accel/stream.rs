@@ -17,8 +17,9 @@ use super::scene::{Hot, Scene, world_ray};
 use super::triangle::{Packet, TriHit};
 use std::mem::MaybeUninit;
 
-/// Rays in flight.
-const TRACKS: usize = 8;
+/// Rays in flight. On the edit bench's frame, 12 and 16 measured ~5% faster than 8 (and 8
+/// than 4); each track is some 2 KB, so 12 stay well inside L1.
+const TRACKS: usize = 12;
 /// Stack entries a track holds per level. A tree that could need more (`stack_size`) is
 /// traversed the single-ray way, so no entry is ever dropped.
 const DEPTH: usize = 64;
