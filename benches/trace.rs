@@ -6,7 +6,8 @@
 //! Embree's `rtcIntersect` returns), either in tile order (16×16 tiles, the way the
 //! renderer traces: coherent) or the same rays shuffled. A row "+ surface" also computes
 //! each hit's surface (f64 point, unit normals, spawn offset), as shading does, to show what
-//! that costs. For reference the table also traces obvhs's own BVH2 and CWBVH
+//! that costs; a row "stream" traces each tile through `Scene::intersect_stream` (the
+//! renderer's way with camera rays). For reference the table also traces obvhs's own BVH2 and CWBVH
 //! (Möller–Trumbore, not watertight, one level) on the same rays.
 //!
 //! Run: `cargo bench --bench trace`. It first prints one table (each cell the best of 3
@@ -77,6 +78,18 @@ fn scene(blas: Arc<Blas>, quality: BuildQuality) -> Scene {
 fn trace(scene: &Scene, rays: &[Ray]) -> usize {
     rays.par_chunks((TILE * TILE) as usize)
         .map(|c| c.iter().filter(|r| scene.intersect(r).is_some()).count())
+        .sum()
+}
+
+/// [`trace`] through `Scene::intersect_stream`, a tile at a time, as the renderer traces
+/// camera rays.
+fn trace_stream(scene: &Scene, rays: &[Ray]) -> usize {
+    rays.par_chunks((TILE * TILE) as usize)
+        .map(|c| {
+            let mut out = vec![None; c.len()];
+            scene.intersect_stream(c, ALL_RAYS, &mut out);
+            out.iter().flatten().count()
+        })
         .sum()
 }
 
@@ -241,6 +254,7 @@ fn summary() {
     }
     let s = scene(blas[3].clone(), BuildQuality::Fast);
     row("nodal BVH8, High, + surface", &|rs| trace_surfaces(&s, rs));
+    row("nodal BVH8, High, stream", &|rs| trace_stream(&s, rs));
     for (cw, name) in [
         (false, "obvhs BVH2 medium (reference)"),
         (true, "obvhs CWBVH medium (reference)"),
