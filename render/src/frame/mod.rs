@@ -10,6 +10,7 @@
 //! - [`control`]: stopping and suspending a frame from another thread.
 //! - [`passes`]: progressive passes and the coarse preview's resolution divider.
 //! - [`shading`]: per-frame shading setup: layer sources, instance materials, lights.
+//! - `traversal`: whether a view's camera rays are traced one at a time or interleaved.
 
 pub mod builtin;
 pub mod control;
@@ -20,6 +21,7 @@ pub mod passes;
 pub mod renderer;
 pub mod sampler;
 pub mod shading;
+mod traversal;
 pub mod view;
 
 pub use control::FrameControl;

@@ -69,6 +69,8 @@ struct ViewSampling<'a> {
     /// A built-in layer reads a normal: without one (and without `details`), a hit's
     /// surface is its point alone, with no normal to normalise.
     normals: bool,
+    /// How the camera rays' first hits are traced, learnt over the frame's batches.
+    traversal: &'a super::traversal::TraversalChoice,
 }
 
 /// Samples traced together in a bucket (`Renderer::sample_batch`): enough rays for the
@@ -789,8 +791,9 @@ impl Renderer {
     }
 
     /// The samples at `rasters` (with their ids, for the path tracer's random numbers),
-    /// their camera rays' first hits traced together (`Scene::intersect_stream`), each
-    /// sample's values handed to `put` with its raster position.
+    /// their camera rays' first hits traced together (interleaved or one at a time, as
+    /// `TraversalChoice` finds faster), each sample's values handed to `put` with its
+    /// raster position.
     #[allow(clippy::too_many_arguments)]
     fn sample_batch<'s>(
         &'s self,
@@ -809,11 +812,18 @@ impl Renderer {
         if view.first_hit {
             scratch.rays.clear();
             scratch.rays.extend(scratch.cameras.iter().map(scene_ray));
-            (self.scene).intersect_stream(
-                &scratch.rays,
-                nodal_shadevm::vm::ray::CAMERA,
-                &mut scratch.hits,
-            );
+            let mask = nodal_shadevm::vm::ray::CAMERA;
+            let stream = view.traversal.stream();
+            let started = std::time::Instant::now();
+            if stream {
+                (self.scene).intersect_stream(&scratch.rays, mask, &mut scratch.hits);
+            } else {
+                for (r, h) in scratch.rays.iter().zip(&mut scratch.hits) {
+                    *h = self.scene.intersect_masked(r, mask);
+                }
+            }
+            let nanos = started.elapsed().as_nanos() as u64;
+            view.traversal.record(stream, samples.len(), nanos);
         }
         for ((&(raster, id), cr), hit) in samples.iter().zip(&scratch.cameras).zip(&scratch.hits) {
             let sh = shading.map(|(sc, lost)| (sc, &mut *tt, id, lost));
@@ -838,9 +848,9 @@ impl Renderer {
             kinds,
             layer_groups,
             traced,
-            first_hit: _,
             details,
             normals,
+            ..
         } = *view;
         let surface = hit.map(|h| self.surface(&h, camera, details, normals));
         let mut path = None;
@@ -1025,6 +1035,7 @@ impl Renderer {
             spaces: &spaces,
             log: frame.log,
         });
+        let traversal = super::traversal::TraversalChoice::default();
         let sampling = ViewSampling {
             camera: &camera,
             layers: &layers,
@@ -1038,6 +1049,7 @@ impl Renderer {
                 .any(|k| matches!(k, LayerSource::Builtin(b) if b.reads_instance())),
             normals: (kinds.iter())
                 .any(|k| matches!(k, LayerSource::Builtin(b) if b.reads_normal())),
+            traversal: &traversal,
         };
         let thread = || TraceThread {
             th: crate::trace::ThreadShading::default(),
