@@ -323,8 +323,10 @@ fn summary(s: &Setup) {
         hit_rays
             .iter()
             .filter_map(|r| scene.intersect(r))
-            .map(|h| std::hint::black_box(h.surface()))
-            .count()
+            .fold(0, |n, h| {
+                std::hint::black_box(h.surface());
+                n + 1
+            })
     });
     let mut sh = Shader {
         group,

@@ -97,10 +97,10 @@ fn trace_stream(scene: &Scene, rays: &[Ray]) -> usize {
 fn trace_surfaces(scene: &Scene, rays: &[Ray]) -> usize {
     rays.par_chunks((TILE * TILE) as usize)
         .map(|c| {
-            c.iter()
-                .filter_map(|r| scene.intersect(r))
-                .map(|h| std::hint::black_box(h.surface()))
-                .count()
+            c.iter().filter_map(|r| scene.intersect(r)).fold(0, |n, h| {
+                std::hint::black_box(h.surface());
+                n + 1
+            })
         })
         .sum()
 }
