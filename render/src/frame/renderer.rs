@@ -59,8 +59,9 @@ struct ViewSampling<'a> {
     layer_groups: &'a [Option<usize>],
     /// A layer takes the path tracer's `Ci` or an AOV.
     traced: bool,
-    /// A layer reads the camera ray's first hit (built-ins, attributes), or nothing is
-    /// shaded (then the first hit is all there is).
+    /// The camera ray's first hit is read: by a built-in or attribute layer, by the path
+    /// tracer (which starts from it), or because nothing is shaded (then the first hit is
+    /// all there is).
     first_hit: bool,
     /// A built-in layer reads what the hit's instance record holds (shading normal, `st`,
     /// ids): without one, a hit costs no read of that record (a cache miss per hit among
@@ -859,7 +860,7 @@ impl Renderer {
             scene = Some(sc);
             if traced {
                 let mut rng = crate::trace::rng::Rng::for_sample(id.x, id.y, id.index, id.seed);
-                let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, cr, &mut rng);
+                let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, cr, hit, &mut rng);
                 if r.discarded {
                     lost.fetch_add(1, Ordering::Relaxed);
                 }
@@ -1036,13 +1037,15 @@ impl Renderer {
             log: frame.log,
         });
         let traversal = super::traversal::TraversalChoice::default();
+        let traced = (kinds.iter()).any(|k| matches!(k, LayerSource::Ci | LayerSource::Aov(_)));
         let sampling = ViewSampling {
             camera: &camera,
             layers: &layers,
             kinds: &kinds,
             layer_groups: &layer_groups,
-            traced: (kinds.iter()).any(|k| matches!(k, LayerSource::Ci | LayerSource::Aov(_))),
+            traced,
             first_hit: !frame.on
+                || traced
                 || (kinds.iter())
                     .any(|k| matches!(k, LayerSource::Builtin(_) | LayerSource::Attribute(_))),
             details: (kinds.iter())
