@@ -68,9 +68,13 @@ impl Scene {
             }
             None
         };
-        let mut tracks: [Option<Track<'s, '_>>; TRACKS] = std::array::from_fn(|_| None);
-        for t in &mut tracks {
-            *t = upcoming(out).map(|(i, w)| Track::new(&rays[i], i, w, mask));
+        // The tracks' stacks, outside them: left uninitialised (see `Track::new`), and
+        // a track is then small enough to move (this runs once per batch).
+        let mut stacks = [[MaybeUninit::uninit(); DEPTH]; 2 * TRACKS];
+        let mut tracks: [Option<Track<'s, '_, '_>>; TRACKS] = std::array::from_fn(|_| None);
+        for (t, pair) in tracks.iter_mut().zip(stacks.chunks_exact_mut(2)) {
+            let [tlas, blas] = pair else { continue };
+            *t = upcoming(out).map(|(i, w)| Track::new(&rays[i], i, w, mask, tlas, blas));
         }
         loop {
             let mut live = false;
@@ -79,7 +83,7 @@ impl Scene {
                 live = true;
                 if !t.advance(k, self) {
                     out[t.index] = t.result(self);
-                    // Restarted in place: a track is some 2 KB to move.
+                    // Restarted in place: a track (its rays) is 1 KB to move.
                     match upcoming(out) {
                         Some((i, w)) => t.restart(&rays[i], i, w),
                         None => *slot = None,
@@ -95,14 +99,14 @@ impl Scene {
 
 /// One ray's closest-hit traversal, TLAS and the BLAS of the instance it is in, kept
 /// between steps.
-struct Track<'s, 'r> {
+struct Track<'s, 'r, 'k> {
     ray: &'r Ray,
     index: usize,
     mask: u32,
     rays: LocalRays,
     tmax: f32,
     best: Option<(u32, u32, TriHit)>,
-    tlas_stack: [MaybeUninit<u64>; DEPTH],
+    tlas_stack: &'k mut [MaybeUninit<u64>; DEPTH],
     tlas_sp: usize,
     tlas_cur: u32,
     /// `tlas_cur` was a leaf, taken into `next..end`: the TLAS pops once its instances
@@ -113,14 +117,21 @@ struct Track<'s, 'r> {
     end: u32,
     /// The instance being traced: its BLAS, id, and whether it is placed by the identity.
     blas: Option<(&'s Blas, u32, bool)>,
-    blas_stack: [MaybeUninit<u64>; DEPTH],
+    blas_stack: &'k mut [MaybeUninit<u64>; DEPTH],
     blas_sp: usize,
     blas_cur: u32,
 }
 
-impl<'s, 'r> Track<'s, 'r> {
+impl<'s, 'r, 'k> Track<'s, 'r, 'k> {
     #[inline(always)]
-    fn new(ray: &'r Ray, index: usize, world: WorldRay, mask: u32) -> Track<'s, 'r> {
+    fn new(
+        ray: &'r Ray,
+        index: usize,
+        world: WorldRay,
+        mask: u32,
+        tlas_stack: &'k mut [MaybeUninit<u64>; DEPTH],
+        blas_stack: &'k mut [MaybeUninit<u64>; DEPTH],
+    ) -> Track<'s, 'r, 'k> {
         Track {
             ray,
             index,
@@ -130,14 +141,14 @@ impl<'s, 'r> Track<'s, 'r> {
             best: None,
             // Left uninitialised, as in `Bvh::closest`: only entries below a stack
             // pointer are read, each written when pushed.
-            tlas_stack: [MaybeUninit::uninit(); DEPTH],
+            tlas_stack,
             tlas_sp: 0,
             tlas_cur: 0,
             pop_pending: false,
             next: 0,
             end: 0,
             blas: None,
-            blas_stack: [MaybeUninit::uninit(); DEPTH],
+            blas_stack,
             blas_sp: 0,
             blas_cur: 0,
         }
@@ -173,7 +184,7 @@ impl<'s, 'r> Track<'s, 'r> {
             let (bvh, mut v) = blas.stepper(local);
             let going = bvh.step(
                 k,
-                &mut self.blas_stack,
+                &mut self.blas_stack[..],
                 &mut self.blas_sp,
                 &mut self.blas_cur,
                 &local.boxes,
@@ -206,7 +217,7 @@ impl<'s, 'r> Track<'s, 'r> {
         let boxes = &self.rays.world().boxes;
         if scene.tlas.descend(
             k,
-            &mut self.tlas_stack,
+            &mut self.tlas_stack[..],
             &mut self.tlas_sp,
             &mut self.tlas_cur,
             boxes,
@@ -221,7 +232,7 @@ impl<'s, 'r> Track<'s, 'r> {
     #[inline(always)]
     fn pop_tlas(&mut self, scene: &Scene) -> bool {
         let going = scene.tlas.pop(
-            &self.tlas_stack,
+            &self.tlas_stack[..],
             &mut self.tlas_sp,
             &mut self.tlas_cur,
             self.tmax,

@@ -32,9 +32,16 @@ const A2: f64 = 0.569_840_290_998_053_3;
 /// Sample `i` of pixel (x, y): a raster position inside the pixel.
 pub fn pixel_sample(x: i32, y: i32, i: u32, seed: u32) -> DVec2 {
     let (rx, ry) = rotation(x, y, seed);
-    let u = (rx + A1 * f64::from(i)).fract();
-    let v = (ry + A2 * f64::from(i)).fract();
+    let u = fract(rx + A1 * f64::from(i));
+    let v = fract(ry + A2 * f64::from(i));
     DVec2::new(f64::from(x) + u, f64::from(y) + v)
+}
+
+/// `t.fract()` for `0 ≤ t < 2³³` (the rotation plus `i` steps of a constant below one):
+/// the truncating cast is one instruction, where `f64::fract` calls libm's `trunc` on
+/// x86-64 without SSE4.1 (twice a camera sample).
+fn fract(t: f64) -> f64 {
+    t - (t as u64) as f64
 }
 
 /// The seed of a frame: `.global` `frame`, unless the screen asks for a static pattern.
@@ -49,6 +56,18 @@ pub fn frame_seed(frame: f64, static_pattern: bool) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cast_fract_is_f64_fract_over_the_sample_range() {
+        for i in [0u32, 1, 2, 3, 1000, 65_535, 1 << 20, u32::MAX - 1, u32::MAX] {
+            for r in [0.0, 0.25, 0.999_999_999, 1.0 - f64::EPSILON / 2.0] {
+                for a in [A1, A2] {
+                    let t = r + a * f64::from(i);
+                    assert_eq!(fract(t).to_bits(), t.fract().to_bits(), "{t}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn samples_stay_in_their_pixel_and_depend_only_on_their_inputs() {
