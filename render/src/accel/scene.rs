@@ -334,6 +334,17 @@ impl Scene {
         self.refitted = 0;
     }
 
+    /// Where instance `id`'s placement is, and its size, for a prefetch.
+    pub(super) fn placement(&self, id: u32) -> (*const u8, usize) {
+        match self.placed.get(id as usize) {
+            Some(p) => (
+                (p as *const Option<Result<Placed, Rejection>>).cast(),
+                size_of_val(p),
+            ),
+            None => (std::ptr::null(), 0),
+        }
+    }
+
     pub(super) fn live(&self, id: u32) -> Option<&Placed> {
         match self.placed.get(id as usize) {
             Some(Some(Ok(p))) => Some(p),

@@ -193,6 +193,9 @@ impl<'s, 'r, 'k> Track<'s, 'r, 'k> {
             );
             if let Some((slot, h)) = v.best {
                 self.best = Some((id, slot, h));
+                // Likely the ray's hit: its placement is read for the hit's point.
+                let (p, len) = scene.placement(id);
+                prefetch(p, len);
             }
             if going {
                 prefetch_blas(blas, bvh, self.blas_cur);
