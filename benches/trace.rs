@@ -201,7 +201,7 @@ fn summary() {
     let mut blas = Vec::new();
     for (q, name) in [
         (BuildQuality::Fast, "Fast (obvhs very_fast)"),
-        (BuildQuality::High, "High (obvhs medium)"),
+        (BuildQuality::High, "High (medium, reinsert 0.2)"),
     ] {
         let mut cells = Vec::new();
         for p in &pools {

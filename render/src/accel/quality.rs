@@ -6,11 +6,11 @@ use obvhs::BvhBuildParams;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum BuildQuality {
     /// For interactive edits: obvhs's `very_fast_build` (PLOC with the minimum search
-    /// distance and a little reinsertion). About 2× faster to build than `High`.
+    /// distance and a little reinsertion). About 2.3× faster to build than `High`.
     #[default]
     Fast,
     /// For final renders and the background pass after edits: obvhs's `medium_build`
-    /// (wider PLOC search, more reinsertion); traces faster.
+    /// (wider PLOC search) with four times its reinsertion; traces faster.
     High,
 }
 
@@ -20,7 +20,13 @@ impl BuildQuality {
     pub(crate) fn params(self) -> BvhBuildParams {
         let mut p = match self {
             BuildQuality::Fast => BvhBuildParams::very_fast_build(),
-            BuildQuality::High => BvhBuildParams::medium_build(),
+            // Four times medium's reinsertion: on the trace bench's 1M triangles, 1.8× the
+            // build time (0.46 → 0.81 s on 2 threads) for 2–4% more coherent rays per
+            // second, a trade a final frame wins many times over.
+            BuildQuality::High => BvhBuildParams {
+                reinsertion_batch_ratio: 0.2,
+                ..BvhBuildParams::medium_build()
+            },
         };
         p.max_prims_per_leaf = 4;
         p
