@@ -438,32 +438,11 @@ impl ClosureArena {
         if weight == Vec3::ZERO {
             return ClosureRef::NULL;
         }
-        let Some(decl) = self.registry.get(id) else {
-            self.stats.rejected += 1;
-            return ClosureRef::NULL;
-        };
-        let Ok(start) = u32::try_from(self.args.len()) else {
-            return ClosureRef::NULL;
-        };
-        let nodes_len = self.nodes.len();
+        let start = self.args.len();
         for a in args {
             self.args.push(a);
         }
-        let given = &self.args.live()[start as usize..];
-        let fits = given.len() == decl.params.len()
-            && given.iter().zip(decl.params).all(|(a, &ty)| match a {
-                ClosureArg::Closure(c) => ty == ParamType::Closure && c.0 as usize <= nodes_len,
-                _ => a.param_type() == ty,
-            });
-        if !fits {
-            self.args.truncate(start as usize);
-            self.stats.rejected += 1;
-            return ClosureRef::NULL;
-        }
-        for &(_, ty) in decl.keywords {
-            self.args.push_zero(ty);
-        }
-        self.finish_component(id, weight, start, 0)
+        self.component_pushed(id, weight, start)
     }
 
     /// The next argument of a component the VM writes in place ([`component_pushed`]
@@ -508,8 +487,11 @@ impl ClosureArena {
     }
 
     /// The component of closure `id` whose positionals were pushed from `start` on:
-    /// checked, its keywords zero-filled, as [`component_typed`](Self::component_typed)
-    /// does (NULL for a zero weight or arguments that do not fit, which are dropped).
+    /// checked against the declaration, its keywords zero-filled (NULL for a zero weight
+    /// or arguments that do not fit, which are dropped). [`component_typed`] is this after
+    /// pushing its arguments.
+    ///
+    /// [`component_typed`]: Self::component_typed
     #[inline(always)]
     pub(crate) fn component_pushed(
         &mut self,

@@ -26,6 +26,65 @@ pub struct ShadingContext {
     group_id: usize,
 }
 
+/// The instructions of each handler, as patterns: the interpreter's loop names them all
+/// (one jump table over the whole enum), and `impure` routes the same families.
+macro_rules! simple_insts {
+    () => {
+        Inst::CmpS { .. }
+            | Inst::CopyC { .. }
+            | Inst::NullC { .. }
+            | Inst::GetF { .. }
+            | Inst::SetF { .. }
+            | Inst::Get(_)
+            | Inst::Set(_)
+    };
+}
+
+macro_rules! geometry_insts {
+    () => {
+        Inst::Dot { .. }
+            | Inst::Cross { .. }
+            | Inst::Length { .. }
+            | Inst::Distance { .. }
+            | Inst::Normalize { .. }
+            | Inst::Luminance { .. }
+            | Inst::Blackbody { .. }
+            | Inst::MatMul { .. }
+            | Inst::MatDiv { .. }
+            | Inst::Determinant { .. }
+            | Inst::Transpose { .. }
+            | Inst::MatrixSpaces { .. }
+            | Inst::GetMatrix { .. }
+            | Inst::Transform { .. }
+            | Inst::TransformC { .. }
+            | Inst::Deriv { .. }
+            | Inst::FilterWidth { .. }
+            | Inst::Area { .. }
+            | Inst::CalculateNormal { .. }
+            | Inst::SurfaceArea { .. }
+    };
+}
+
+/// Named in the loop; `impure` reaches them through its wildcard (naming them there split
+/// its jump table).
+macro_rules! query_insts {
+    () => {
+        Inst::Printf(_)
+            | Inst::Concat { .. }
+            | Inst::Strlen { .. }
+            | Inst::StartsWith { .. }
+            | Inst::Substr { .. }
+            | Inst::Stoi { .. }
+            | Inst::Stof { .. }
+            | Inst::Getchar { .. }
+            | Inst::RayType { .. }
+            | Inst::Backfacing { .. }
+            | Inst::IsConnected { .. }
+            | Inst::GetAttribute(_)
+            | Inst::Texture(_)
+    };
+}
+
 /// Reused buffers of the instructions that need temporary storage.
 #[derive(Default)]
 pub(crate) struct Scratch {
@@ -76,7 +135,9 @@ impl ShadingContext {
         for &l in &g.eager {
             self.run_layer(g, l as usize, sg, &shim);
         }
-        self.run_layer(g, g.layers.len() - 1, sg, &shim);
+        if let Some(entry) = g.layers.len().checked_sub(1) {
+            self.run_layer(g, entry, sg, &shim);
+        }
     }
 
     fn write_globals(&mut self, g: &ShaderGroup, sg: &ShaderGlobals) {
@@ -209,48 +270,11 @@ impl ShadingContext {
                     self.step(g, &c.copy, sg, svc);
                 }
                 // The others by name, as `impure` sends them, without its wildcard.
-                Inst::CmpS { .. }
-                | Inst::CopyC { .. }
-                | Inst::NullC { .. }
-                | Inst::GetF { .. }
-                | Inst::SetF { .. }
-                | Inst::Get(_)
-                | Inst::Set(_) => self.simple(g, inst, svc),
-                Inst::Dot { .. }
-                | Inst::Cross { .. }
-                | Inst::Length { .. }
-                | Inst::Distance { .. }
-                | Inst::Normalize { .. }
-                | Inst::Luminance { .. }
-                | Inst::Blackbody { .. }
-                | Inst::MatMul { .. }
-                | Inst::MatDiv { .. }
-                | Inst::Determinant { .. }
-                | Inst::Transpose { .. }
-                | Inst::MatrixSpaces { .. }
-                | Inst::GetMatrix { .. }
-                | Inst::Transform { .. }
-                | Inst::TransformC { .. }
-                | Inst::Deriv { .. }
-                | Inst::FilterWidth { .. }
-                | Inst::Area { .. }
-                | Inst::CalculateNormal { .. }
-                | Inst::SurfaceArea { .. } => self.geometry(g, inst, sg, svc),
+                simple_insts!() => self.simple(g, inst, svc),
+                geometry_insts!() => self.geometry(g, inst, sg, svc),
                 Inst::Noise(op) => self.noise(g, op, svc),
                 Inst::Closure(_) | Inst::ClMul { .. } | Inst::ClAdd { .. } => self.closure(g, inst),
-                Inst::Printf(_)
-                | Inst::Concat { .. }
-                | Inst::Strlen { .. }
-                | Inst::StartsWith { .. }
-                | Inst::Substr { .. }
-                | Inst::Stoi { .. }
-                | Inst::Stof { .. }
-                | Inst::Getchar { .. }
-                | Inst::RayType { .. }
-                | Inst::Backfacing { .. }
-                | Inst::IsConnected { .. }
-                | Inst::GetAttribute(_)
-                | Inst::Texture(_) => self.query(g, inst, sg, svc),
+                query_insts!() => self.query(g, inst, sg, svc),
             })
         }
     }
@@ -268,33 +292,8 @@ impl ShadingContext {
     #[inline(always)]
     fn impure(&mut self, g: &ShaderGroup, inst: &Inst, sg: &ShaderGlobals, svc: &ServicesShim<'_>) {
         match inst {
-            Inst::CmpS { .. }
-            | Inst::CopyC { .. }
-            | Inst::NullC { .. }
-            | Inst::GetF { .. }
-            | Inst::SetF { .. }
-            | Inst::Get(_)
-            | Inst::Set(_) => self.simple(g, inst, svc),
-            Inst::Dot { .. }
-            | Inst::Cross { .. }
-            | Inst::Length { .. }
-            | Inst::Distance { .. }
-            | Inst::Normalize { .. }
-            | Inst::Luminance { .. }
-            | Inst::Blackbody { .. }
-            | Inst::MatMul { .. }
-            | Inst::MatDiv { .. }
-            | Inst::Determinant { .. }
-            | Inst::Transpose { .. }
-            | Inst::MatrixSpaces { .. }
-            | Inst::GetMatrix { .. }
-            | Inst::Transform { .. }
-            | Inst::TransformC { .. }
-            | Inst::Deriv { .. }
-            | Inst::FilterWidth { .. }
-            | Inst::Area { .. }
-            | Inst::CalculateNormal { .. }
-            | Inst::SurfaceArea { .. } => self.geometry(g, inst, sg, svc),
+            simple_insts!() => self.simple(g, inst, svc),
+            geometry_insts!() => self.geometry(g, inst, sg, svc),
             // The frequent ones to handlers of their own (the others' frame is large).
             Inst::Noise(op) => self.noise(g, op, svc),
             Inst::Closure(_) | Inst::ClMul { .. } | Inst::ClAdd { .. } => self.closure(g, inst),
@@ -422,7 +421,10 @@ impl ShadingContext {
         if !ci.is_null() {
             return ci;
         }
-        let entry = g.layers.last().expect("a group has layers");
+        // A group has layers (`ShaderGroup::build` refuses none).
+        let Some(entry) = g.layers.last() else {
+            return ClosureRef::NULL;
+        };
         entry
             .shader
             .params()

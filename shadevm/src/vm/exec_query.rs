@@ -422,10 +422,10 @@ impl ShadingContext {
                 ok
             }
             Val::S { off, n } => {
-                let layer = g.layers.last().expect("a group has layers");
+                let layer = g.layers.last();
                 let std = match name {
-                    "shader:shadername" => Some(layer.shader.name.clone()),
-                    "shader:layername" => Some(layer.name.clone()),
+                    "shader:shadername" => layer.map(|l| l.shader.name.clone()),
+                    "shader:layername" => layer.map(|l| l.name.clone()),
                     "shader:groupname" => Some(String::new()),
                     _ => None,
                 };
