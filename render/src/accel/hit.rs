@@ -53,13 +53,7 @@ impl<'s> RayHit<'s> {
 
     /// [`Hit::p_world`] alone, for callers that need no normal (a depth).
     pub fn point(&self) -> DVec3 {
-        let p = self.placed;
-        let p_object = self.object_point().1;
-        if p.identity {
-            p_object
-        } else {
-            p.to_world.transform_point3(p_object)
-        }
+        self.placed.world_point(self.object_point().1)
     }
 
     /// The triangle's vertices and [`Hit::p_object`].
@@ -136,13 +130,11 @@ impl Hit {
         let p = h.placed;
         let (v, p_object) = h.object_point();
         let ng_object = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
-        let (p_world, ng_world) = if p.identity {
-            (p_object, ng_object)
+        let p_world = p.world_point(p_object);
+        let ng_world = if p.identity {
+            ng_object
         } else {
-            (
-                p.to_world.transform_point3(p_object),
-                (p.normal_to_world * ng_object).normalize_or_zero(),
-            )
+            (p.normal_to_world * ng_object).normalize_or_zero()
         };
         // How far off the plane a spawned origin must be, in object space:
         // - f32: the next ray's origin is rounded to f32 in object space, and the

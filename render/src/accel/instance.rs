@@ -82,6 +82,17 @@ fn up(x: f64) -> f32 {
 }
 
 impl Placed {
+    /// An object-space point in world space (the identity's exact copy skips the
+    /// product).
+    #[inline]
+    pub(crate) fn world_point(&self, p: DVec3) -> DVec3 {
+        if self.identity {
+            p
+        } else {
+            self.to_world.transform_point3(p)
+        }
+    }
+
     pub(crate) fn new(inst: &Instance, blas: Arc<Blas>) -> Result<Placed, Rejection> {
         let m = inst.transform;
         if !m.is_finite() {

@@ -50,9 +50,9 @@ pub struct Scene {
 #[repr(C, align(64))]
 pub(super) struct Hot {
     to_object: DAffine3,
-    pub(super) blas: Option<Arc<Blas>>,
+    blas: Option<Arc<Blas>>,
     pub(super) id: u32,
-    pub(super) mask: u32,
+    mask: u32,
     pub(super) identity: bool,
 }
 
@@ -69,7 +69,7 @@ impl Hot {
 
     /// The world ray in object space, as [`Placed::local_ray`] computes it.
     #[inline(always)]
-    fn local_ray<'r>(&self, rays: &'r mut LocalRays, ray: &Ray) -> Option<&'r LocalRay> {
+    pub(super) fn local_ray<'r>(&self, rays: &'r mut LocalRays, ray: &Ray) -> Option<&'r LocalRay> {
         if self.identity {
             return Some(rays.identity());
         }
@@ -78,11 +78,7 @@ impl Hot {
 
     /// [`Hot::local_ray`] of an instance not placed by the identity.
     #[inline(always)]
-    pub(super) fn transformed_ray<'r>(
-        &self,
-        rays: &'r mut LocalRays,
-        ray: &Ray,
-    ) -> Option<&'r LocalRay> {
+    fn transformed_ray<'r>(&self, rays: &'r mut LocalRays, ray: &Ray) -> Option<&'r LocalRay> {
         let (o, d) = object_org_dir(&self.to_object, ray);
         rays.get(o, d)
     }
@@ -334,6 +330,14 @@ impl Scene {
         self.refitted = 0;
     }
 
+    /// The instance at TLAS slot `slot` and its BLAS, if rays of `mask` see it.
+    #[inline(always)]
+    pub(super) fn visible(&self, slot: u32, mask: u32) -> Option<(&Hot, &Blas)> {
+        let h = self.hot.get(slot as usize)?;
+        let blas = h.blas.as_deref()?;
+        (h.mask & mask != 0).then_some((h, blas))
+    }
+
     /// Where instance `id`'s placement is, and its size, for a prefetch.
     pub(super) fn placement(&self, id: u32) -> (*const u8, usize) {
         match self.placed.get(id as usize) {
@@ -461,13 +465,9 @@ impl<K: Kernel> Closest for Nearest<'_, K> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, tmax: &mut f32) {
         for slot in first..first + count {
-            let Some(h) = self.scene.hot.get(slot as usize) else {
+            let Some((h, blas)) = self.scene.visible(slot, self.mask) else {
                 continue;
             };
-            let Some(blas) = &h.blas else { continue };
-            if h.mask & self.mask == 0 {
-                continue;
-            }
             // The identity's ray by parts and a reference to a transformed one measured
             // fewest instructions (callgrind: the single mesh, and 10k instances).
             let found = if h.identity {
@@ -498,13 +498,12 @@ impl<K: Kernel> Any for Blocked<'_, K> {
     #[inline(always)]
     fn visit(&mut self, first: u32, count: u32, tmax: f32) -> bool {
         (first..first + count).any(|slot| {
-            let Some(h) = self.scene.hot.get(slot as usize) else {
-                return false;
-            };
-            let Some(blas) = &h.blas else { return false };
-            h.mask & self.mask != 0
-                && h.local_ray(&mut self.rays, self.ray)
-                    .is_some_and(|local| blas.occluded(self.kernel, local, tmax))
+            self.scene
+                .visible(slot, self.mask)
+                .is_some_and(|(h, blas)| {
+                    h.local_ray(&mut self.rays, self.ray)
+                        .is_some_and(|local| blas.occluded(self.kernel, local, tmax))
+                })
         })
     }
 }

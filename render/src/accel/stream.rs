@@ -12,7 +12,7 @@ use super::blas::Blas;
 use super::bvh::{Bvh, LEAF, Node};
 use super::hit::RayHit;
 use super::kernel::{Dispatched, Kernel, dispatch};
-use super::ray::{LocalRay, LocalRays, Ray, WorldRay};
+use super::ray::{LocalRays, Ray, WorldRay};
 use super::scene::{Hot, Scene, world_ray};
 use super::triangle::{Packet, TriHit};
 use std::mem::MaybeUninit;
@@ -254,19 +254,12 @@ impl<'s, 'r, 'k> Track<'s, 'r, 'k> {
         while self.next < self.end {
             let slot = self.next;
             self.next += 1;
-            let Some(h) = scene.hot.get(slot as usize) else {
+            let Some((h, blas)) = scene.visible(slot, self.mask) else {
                 continue;
             };
-            let Some(blas) = &h.blas else { continue };
-            if h.mask & self.mask == 0 {
+            let Some(local) = h.local_ray(&mut self.rays, self.ray) else {
                 continue;
-            }
-            let local: Option<&LocalRay> = if h.identity {
-                Some(self.rays.identity())
-            } else {
-                h.transformed_ray(&mut self.rays, self.ray)
             };
-            let Some(local) = local else { continue };
             let (bvh, _) = blas.stepper(local);
             if bvh.stack_size > DEPTH {
                 if let Some((s, hit)) = blas.intersect(k, local, &mut self.tmax) {
