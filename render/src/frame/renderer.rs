@@ -471,17 +471,18 @@ impl Renderer {
         }
     }
 
-    /// The built-ins of a camera ray's hit; without `details`, those read from the
-    /// instance record (`n`, `st`, ids) are left at the geometric normal and zeros, and
-    /// without `normals` either, the normals are zero.
+    /// The built-ins of a camera ray's hit, from its surface `full` where the caller
+    /// needed one; without `details`, those read from the instance record (`n`, `st`,
+    /// ids) are left at the geometric normal and zeros, and without `full`, the normals
+    /// are zero.
     fn surface(
         &self,
         hit: &crate::accel::RayHit<'_>,
+        full: Option<&crate::accel::Hit>,
         camera: &crate::camera::Camera,
         details: bool,
-        normals: bool,
     ) -> Surface {
-        if !(details || normals) {
+        let Some(hit) = full else {
             let p = hit.point();
             return Surface {
                 z: camera.depth(p),
@@ -493,8 +494,7 @@ impl Renderer {
                 object_id: 0,
                 instance_id: 0,
             };
-        }
-        let hit = &hit.surface();
+        };
         let info = if details {
             self.instances[hit.instance as usize].as_ref()
         } else {
@@ -853,14 +853,21 @@ impl Renderer {
             normals,
             ..
         } = *view;
-        let surface = hit.map(|h| self.surface(&h, camera, details, normals));
+        // The full surface once, for the path tracer and the built-ins that read more
+        // than the point.
+        let full = if traced || details || normals {
+            hit.map(|h| h.surface())
+        } else {
+            None
+        };
+        let surface = hit.map(|h| self.surface(&h, full.as_ref(), camera, details));
         let mut path = None;
         let mut scene = None;
         if let Some((sc, t, id, lost)) = shading {
             scene = Some(sc);
             if traced {
                 let mut rng = crate::trace::rng::Rng::for_sample(id.x, id.y, id.index, id.seed);
-                let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, cr, hit, &mut rng);
+                let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, cr, full, &mut rng);
                 if r.discarded {
                     lost.fetch_add(1, Ordering::Relaxed);
                 }

@@ -9,7 +9,7 @@ use super::rng::Rng;
 use super::settings::Strategy;
 use super::shade::{PointDiffs, ThreadShading};
 use super::{LightSource, MAX_GROUPS, ShadingScene};
-use crate::accel::{Hit, Ray, RayHit};
+use crate::accel::{Hit, Ray};
 use crate::bsdf::{Bsdf, RayDepth, SampleKind};
 use crate::camera::CameraRay;
 
@@ -131,15 +131,15 @@ fn camera_diffs(cr: &CameraRay, hit: &Hit) -> Option<PointDiffs> {
 }
 
 /// Traces the path of camera ray `cr`, whose closest hit for camera rays the caller has
-/// traced already (`first_hit`: what `Scene::intersect_masked` of the ray with `ray::CAMERA`
-/// returns), so that a camera ray is traced once for every layer, and can be traced with
-/// others (`Scene::intersect_stream`).
+/// traced already (`first_hit`: the surface of what `Scene::intersect_masked` of the ray
+/// with `ray::CAMERA` returns), so that a camera ray is traced once for every layer, and
+/// can be traced with others (`Scene::intersect_stream`).
 pub fn trace_path(
     scene: &ShadingScene<'_>,
     th: &mut ThreadShading,
     bsdf: &mut Bsdf,
     cr: &CameraRay,
-    first_hit: Option<RayHit<'_>>,
+    first_hit: Option<Hit>,
     rng: &mut Rng,
 ) -> PathResult {
     let s = &scene.settings;
@@ -169,9 +169,11 @@ pub fn trace_path(
     loop {
         let hit = match camera_hit.take() {
             Some(h) => h,
-            None => scene.accel.intersect_masked(&r, raytype),
-        }
-        .map(|h| h.surface());
+            None => scene
+                .accel
+                .intersect_masked(&r, raytype)
+                .map(|h| h.surface()),
+        };
         let dir = r.dir.normalize_or_zero().as_vec3();
         let Some(hit) = hit else {
             let w = prev_pdf.map_or(1.0, |p| {
