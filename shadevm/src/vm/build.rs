@@ -562,6 +562,19 @@ impl<'a> Builder<'a> {
             super::inst::fuse_copies(layer);
             super::inst::relative_jumps(layer, l.code.start);
         }
+        // The interpreter accesses the frequent instructions' registers unchecked.
+        let all = code.iter().chain(conns.iter().map(|c| &c.copy));
+        if let Some(bad) = all
+            .into_iter()
+            .find(|i| !super::unchecked::in_bounds(i, &regs))
+        {
+            return Err(GroupError::new(format!(
+                "internal error: {bad:?} addresses registers past the group's {} floats, {} ints and {} closures",
+                regs.f.len(),
+                regs.i.len(),
+                regs.c.len()
+            )));
+        }
         let eager = (0..n as u32 - 1)
             .filter(|l| !conns.iter().any(|c| c.src_layer == *l))
             .collect();

@@ -198,11 +198,13 @@ impl ShadingContext {
         while let Some(inst) = code.get(pc) {
             pc += 1;
             // One match for every instruction: the pure ones inline, then control flow, then
-            // the handlers of the others.
+            // the handlers of the others. SAFETY (for the macro and the `unsafe` arms): the
+            // group's builder checked every instruction with `unchecked::in_bounds` against
+            // `g.init`, which `execute` copied into `self.regs`, and nothing resizes them.
             super::exec_pure::pure_match!(&mut self.regs, inst, {
                 Inst::Jump(t) => pc = *t as usize,
                 Inst::JumpIfZero { cond, target } => {
-                    if self.regs.i[*cond as usize] == 0 {
+                    if unsafe { self.regs.i_at(*cond) } == 0 {
                         pc = *target as usize;
                     }
                 }
@@ -213,9 +215,9 @@ impl ShadingContext {
                     b,
                     target,
                 } => {
-                    let r = &mut self.regs.i;
-                    let v = cmp(*op, r[*a as usize], r[*b as usize]);
-                    r[*dst as usize] = v as i32;
+                    let r = &mut self.regs;
+                    let v = unsafe { cmp(*op, r.i_at(*a), r.i_at(*b)) };
+                    unsafe { r.set_i(*dst, v as i32) };
                     if v {
                         pc += 1;
                     } else {
@@ -229,9 +231,9 @@ impl ShadingContext {
                     b,
                     target,
                 } => {
-                    let f = &self.regs.f;
-                    let v = cmp(*op, f[*a as usize], f[*b as usize]);
-                    self.regs.i[*dst as usize] = v as i32;
+                    let r = &mut self.regs;
+                    let v = unsafe { cmp(*op, r.f_at(*a), r.f_at(*b)) };
+                    unsafe { r.set_i(*dst, v as i32) };
                     if v {
                         pc += 1;
                     } else {
@@ -239,16 +241,15 @@ impl ShadingContext {
                     }
                 }
                 Inst::CopyF1s { pairs, skip } => {
-                    let f = &mut self.regs.f;
+                    let r = &mut self.regs;
                     for &(d, s) in pairs.iter() {
-                        f[d as usize] = f[s as usize];
+                        unsafe { r.set_f(d, r.f_at(s)) };
                     }
                     pc += *skip as usize;
                 }
                 Inst::CopyCs { pairs, skip } => {
-                    let c = &mut self.regs.c;
                     for &(d, s) in pairs.iter() {
-                        c[d as usize] = c[s as usize];
+                        unsafe { self.regs.copy_c(d, s) };
                     }
                     pc += *skip as usize;
                 }
@@ -259,8 +260,9 @@ impl ShadingContext {
                     b,
                     target,
                 } => {
-                    let r = &mut self.regs.i;
-                    r[*dst as usize] = super::exec_pure::int_op(*f, r[*a as usize], r[*b as usize]);
+                    let r = &mut self.regs;
+                    let v = unsafe { super::exec_pure::int_op(*f, r.i_at(*a), r.i_at(*b)) };
+                    unsafe { r.set_i(*dst, v) };
                     pc = *target as usize;
                 }
                 Inst::Exit => return,

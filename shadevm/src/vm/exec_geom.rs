@@ -386,22 +386,33 @@ impl SpaceIds {
 /// is most of its cost.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SpaceMemo {
-    last: Option<([[u32; 16]; 2], Mat4)>,
+    from: [u32; 16],
+    to: [u32; 16],
+    m: Mat4,
+    filled: bool,
 }
 
 impl SpaceMemo {
     /// `inverse(to) · from`, as computed before for the same bits.
     pub(crate) fn between(&mut self, from: Mat4, to: Mat4) -> Mat4 {
-        let key = [from, to].map(|m| m.to_cols_array().map(f32::to_bits));
-        if let Some((k, m)) = &self.last
-            && *k == key
-        {
-            return *m;
+        let (f, t) = (bits(&from), bits(&to));
+        if self.filled && same(&self.from, &f) && same(&self.to, &t) {
+            return self.m;
         }
-        let m = inverse(to) * from;
-        self.last = Some((key, m));
-        m
+        self.m = inverse(to) * from;
+        (self.from, self.to, self.filled) = (f, t, true);
+        self.m
     }
+}
+
+fn bits(m: &Mat4) -> [u32; 16] {
+    m.to_cols_array().map(f32::to_bits)
+}
+
+/// `a == b` as one pass of vector XORs (the array comparison called `memcmp`).
+#[inline(always)]
+fn same(a: &[u32; 16], b: &[u32; 16]) -> bool {
+    a.iter().zip(b).fold(0, |d, (x, y)| d | (x ^ y)) == 0
 }
 
 fn get_m_or_scalar(f: &[f32], o: F) -> Mat4 {

@@ -37,7 +37,9 @@ pub(crate) fn is_pure(inst: &Inst) -> bool {
     )
 }
 
-/// The match that runs the pure instructions on registers `$regs`, followed by `$arms`, the
+/// The match that runs the pure instructions on registers `$regs`, whose operands must pass
+/// [`in_bounds`](super::unchecked::in_bounds) for `$regs` (the frequent ones access them
+/// unchecked), followed by `$arms`, the
 /// arms of every other instruction. The interpreter's loop puts its own dispatch there, an arm
 /// for each of the others, so the compiler makes one jump table of the whole enum (a second
 /// match after this one cost a second dispatch per instruction; a wildcard arm, a range check
@@ -68,26 +70,28 @@ macro_rules! pure_match {
                     }
                 }
             }
-            Inst::UnaryS { f, dst, a } => {
-                r.f[*dst as usize] = $crate::vm::math::unary_fast(*f, r.f[*a as usize]);
-            }
-            Inst::BinaryS { f, dst, a, b } => binary_s(r, *f, *dst, *a, *b),
-            Inst::AddS { dst, a, b } => binary_s(r, Bin::Add, *dst, *a, *b),
-            Inst::SubS { dst, a, b } => binary_s(r, Bin::Sub, *dst, *a, *b),
-            Inst::MulS { dst, a, b } => binary_s(r, Bin::Mul, *dst, *a, *b),
-            Inst::DivS { dst, a, b } => binary_s(r, Bin::Div, *dst, *a, *b),
-            Inst::CopyF1 { dst, src } => r.f[*dst as usize] = r.f[*src as usize],
+            // SAFETY (every `unsafe` below): the operands pass `unchecked::in_bounds`, which
+            // the caller ensured (see `pure_match`).
+            Inst::UnaryS { f, dst, a } => unsafe {
+                r.set_f(*dst, $crate::vm::math::unary_fast(*f, r.f_at(*a)));
+            },
+            Inst::BinaryS { f, dst, a, b } => unsafe { binary_s(r, *f, *dst, *a, *b) },
+            Inst::AddS { dst, a, b } => unsafe { binary_s(r, Bin::Add, *dst, *a, *b) },
+            Inst::SubS { dst, a, b } => unsafe { binary_s(r, Bin::Sub, *dst, *a, *b) },
+            Inst::MulS { dst, a, b } => unsafe { binary_s(r, Bin::Mul, *dst, *a, *b) },
+            Inst::DivS { dst, a, b } => unsafe { binary_s(r, Bin::Div, *dst, *a, *b) },
+            Inst::CopyF1 { dst, src } => unsafe { r.set_f(*dst, r.f_at(*src)) },
             // Value by value in order, as the general forms go, so a destination overlapping
             // an operand reads what they would.
             Inst::Unary3 { f, dst, a } => {
                 for k in 0..3 {
-                    r.f[(*dst + k) as usize] = $crate::vm::math::unary(*f, r.f[a.at(k)]);
+                    unsafe { r.set_f(*dst + k, $crate::vm::math::unary(*f, r.f_at(a.at(k)))) };
                 }
             }
-            Inst::Binary3 { f, dst, a, b } => binary3(r, *f, *dst, *a, *b),
+            Inst::Binary3 { f, dst, a, b } => unsafe { binary3(r, *f, *dst, *a, *b) },
             Inst::CopyF3 { dst, src } => {
                 for k in 0..3 {
-                    r.f[(*dst + k) as usize] = r.f[src.at(k)];
+                    unsafe { r.set_f(*dst + k, r.f_at(src.at(k))) };
                 }
             }
             Inst::Binary { f, dst, a, b } => {
@@ -149,10 +153,9 @@ macro_rules! pure_match {
                     IUn::Sign => x.signum(),
                 };
             }
-            Inst::IBinary { f, dst, a, b } => {
-                let (x, y) = (r.i[*a as usize], r.i[*b as usize]);
-                r.i[*dst as usize] = int_op(*f, x, y);
-            }
+            Inst::IBinary { f, dst, a, b } => unsafe {
+                r.set_i(*dst, int_op(*f, r.i_at(*a), r.i_at(*b)));
+            },
             Inst::IntToFloat { dst, src } => {
                 for k in 0..dst.n {
                     let v = r.i[(*src + k) as usize] as f32;
@@ -174,14 +177,12 @@ macro_rules! pure_match {
                 };
                 r.i[*dst as usize] = v as i32;
             }
-            Inst::CmpF1 { op, dst, a, b } => {
-                let v = cmp(*op, r.f[*a as usize], r.f[*b as usize]);
-                r.i[*dst as usize] = v as i32;
-            }
-            Inst::CmpI { op, dst, a, b } => {
-                let v = cmp(*op, r.i[*a as usize], r.i[*b as usize]);
-                r.i[*dst as usize] = v as i32;
-            }
+            Inst::CmpF1 { op, dst, a, b } => unsafe {
+                r.set_i(*dst, cmp(*op, r.f_at(*a), r.f_at(*b)) as i32);
+            },
+            Inst::CmpI { op, dst, a, b } => unsafe {
+                r.set_i(*dst, cmp(*op, r.i_at(*a), r.i_at(*b)) as i32);
+            },
             Inst::CopyF { dst, src } => copy_f(&mut r.f, *dst, *src),
             Inst::Diag { dst, src } => {
                 let d = get(&r.f, *src, 0);
@@ -209,27 +210,40 @@ macro_rules! pure_match {
 pub(crate) use pure_match;
 
 /// Runs `inst` if it is pure; `false` (and nothing done) otherwise.
+/// An instruction with registers out of `r`'s range does nothing (a group whose code has
+/// one fails to build, so only the builder's folding can meet one, and it checks first).
 #[inline(always)]
 pub(crate) fn pure(r: &mut Regs, inst: &Inst) -> bool {
+    if !super::unchecked::in_bounds(inst, r) {
+        return is_pure(inst);
+    }
     pure_match!(r, inst, { _ => return false });
     true
 }
 
 /// One-value `f`; inlined, so a constant `f` leaves just its operation.
+///
+/// # Safety
+/// `dst`, `a` and `b` are float registers of `r`.
 #[inline(always)]
-pub(crate) fn binary_s(r: &mut Regs, f: Bin, dst: u32, a: u32, b: u32) {
-    r.f[dst as usize] = super::math::binary(f, r.f[a as usize], r.f[b as usize]);
+pub(crate) unsafe fn binary_s(r: &mut Regs, f: Bin, dst: u32, a: u32, b: u32) {
+    // SAFETY: the caller's.
+    unsafe { r.set_f(dst, super::math::binary(f, r.f_at(a), r.f_at(b))) };
 }
 
 /// Three-value `f`, its operation chosen once for the three values (`math::binary` is not
 /// inlined, so each value paid a call and a match), value by value in order as the general
 /// form goes: a destination overlapping an operand reads what it would.
+///
+/// # Safety
+/// The three values of `dst`, `a` and `b` are float registers of `r`.
 #[inline(always)]
-pub(crate) fn binary3(r: &mut Regs, f: Bin, dst: u32, a: V3, b: V3) {
+pub(crate) unsafe fn binary3(r: &mut Regs, f: Bin, dst: u32, a: V3, b: V3) {
     #[inline(always)]
     fn each(r: &mut Regs, dst: u32, a: V3, b: V3, op: impl Fn(f32, f32) -> f32) {
         for k in 0..3 {
-            r.f[(dst + k) as usize] = op(r.f[a.at(k)], r.f[b.at(k)]);
+            // SAFETY: `binary3`'s caller's.
+            unsafe { r.set_f(dst + k, op(r.f_at(a.at(k)), r.f_at(b.at(k)))) };
         }
     }
     match f {

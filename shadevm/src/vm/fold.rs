@@ -82,7 +82,10 @@ impl Lowerer<'_> {
 
     /// Folds op `pc`, whose instructions start at `start`, when it qualifies.
     pub fn fold(&mut self, pc: u32, start: usize) {
-        if self.code.len() == start || !self.code[start..].iter().all(is_pure) {
+        // Out of range, an instruction would not run here (see `pure`); the group's
+        // check reports it.
+        let runs = |i: &Inst| is_pure(i) && super::unchecked::in_bounds(i, self.regs);
+        if self.code.len() == start || !self.code[start..].iter().all(runs) {
             return;
         }
         let ins = &self.file.code[pc as usize];

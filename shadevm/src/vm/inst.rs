@@ -135,8 +135,8 @@ pub struct V3 {
 
 impl V3 {
     #[inline(always)]
-    pub fn at(self, k: u32) -> usize {
-        (self.off + self.step * k) as usize
+    pub fn at(self, k: u32) -> u32 {
+        self.off + self.step * k
     }
 }
 
@@ -768,7 +768,7 @@ pub(crate) fn fuse_copies(code: &mut [Inst]) {
     // A three-value copy is three one-value copies in order, as it runs them.
     let f1 = |i: &Inst| match *i {
         Inst::CopyF1 { dst, src } => Some(vec![(dst, src)]),
-        Inst::CopyF3 { dst, src } => Some((0..3).map(|k| (dst + k, src.at(k) as u32)).collect()),
+        Inst::CopyF3 { dst, src } => Some((0..3).map(|k| (dst + k, src.at(k))).collect()),
         _ => None,
     };
     let c1 = |i: &Inst| match *i {

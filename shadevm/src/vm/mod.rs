@@ -43,6 +43,7 @@ mod lower;
 mod math;
 mod prune;
 mod strings;
+mod unchecked;
 
 pub use build::{ConnectionSpec, GroupError, Layer, LayerSpec, ParamValue, ShaderGroup};
 pub use color::{blackbody, transform as transform_color};
