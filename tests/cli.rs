@@ -265,6 +265,32 @@ fn diagnostics_inside_multi_line_lists_point_at_the_token() {
 }
 
 #[test]
+fn render_control_without_a_known_action_is_an_error_at_its_line() {
+    let o = nodal(
+        &["check", "-"],
+        Some(
+            b"RenderControl \"action\" \"string\" 1 \"bogus\"\nRenderControl\n\
+RenderControl \"action\" \"int\" 1 1\nRenderControl \"action\" \"string\" 1 \"wait\"\n",
+        ),
+    );
+    assert_eq!(status(&o), 1);
+    let err = text(&o.stderr);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 3, "{err}");
+    for (line, (at, word)) in lines.iter().zip([
+        ("<stdin>:1:1: error: ", "unknown action \"bogus\""),
+        ("<stdin>:2:1: error: ", "no \"action\""),
+        ("<stdin>:3:1: error: ", "must be one string, not 1 int"),
+    ]) {
+        assert!(line.starts_with(at) && line.contains(word), "{line:?}");
+    }
+    assert_eq!(
+        text(&o.stdout),
+        "1 file, 4 commands: 3 errors, 0 warnings\n"
+    );
+}
+
+#[test]
 fn check_exits_0_on_a_clean_scene_and_on_warnings_only() {
     let o = nodal(&["check", EXAMPLE], None);
     assert_eq!(status(&o), 0, "{}", text(&o.stderr));

@@ -36,8 +36,10 @@ impl Engine {
                 origin,
                 format!("{} has no effect inside a scene; ignored", cmd.keyword()),
             ),
-            // Evaluate is expanded when queued; RenderControl is the context's business.
-            Command::Evaluate { .. } | Command::RenderControl { .. } => {}
+            // Evaluate is expanded when queued; RenderControl is the context's business, but
+            // a call that names no action it knows is reported here, where streams arrive.
+            Command::Evaluate { .. } => {}
+            Command::RenderControl { args } => self.check_render_control(&args, origin),
             Command::Create {
                 handle, node_type, ..
             } => self.create(handle, node_type, origin, dirty),
@@ -66,6 +68,38 @@ impl Engine {
                 to_attr,
             } => self.disconnect(&from, &from_attr, &to, &to_attr, origin, dirty),
         }
+    }
+
+    fn check_render_control(&self, args: &[Arg], origin: Option<&Location>) {
+        const ACTIONS: [&str; 6] = ["start", "wait", "synchronize", "suspend", "resume", "stop"];
+        let Some(action) = nodal_nsi::arg::find(args, "action") else {
+            return self.diag(
+                Level::Error,
+                Code::MISSING_ARGUMENT,
+                origin,
+                "RenderControl: no \"action\" (one of start, wait, synchronize, suspend, \
+                 resume, stop); the call does nothing"
+                    .into(),
+            );
+        };
+        let message = match action.as_strings() {
+            Some([name]) if ACTIONS.iter().any(|a| name == a) => return,
+            Some([name]) => format!("RenderControl: unknown action \"{name}\""),
+            _ => format!(
+                "RenderControl: \"action\" must be one string, not {} {}",
+                action.count(),
+                action.ty()
+            ),
+        };
+        self.diag(
+            Level::Error,
+            Code::UNKNOWN_VALUE,
+            origin,
+            format!(
+                "{message} (expected one of {}); the call does nothing",
+                ACTIONS.join(", ")
+            ),
+        );
     }
 
     fn create(
