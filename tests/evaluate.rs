@@ -243,6 +243,34 @@ fn a_file_that_includes_itself_is_stopped_naming_the_chain() {
     );
 }
 
+/// A top-level stream that evaluates itself: its commands were applied once as they were
+/// read, so the Evaluate stops at once instead of applying them a second time.
+#[test]
+fn a_stream_that_evaluates_itself_is_not_applied_twice() {
+    let dir = scratch("eval-self-top");
+    let top = dir.join("top.nsi");
+    write(
+        &top,
+        &format!("Create \"once\" \"set\"\n{}", evaluate_line(&q(&top))),
+    );
+    let shown = top.to_string_lossy();
+    let report = Collect::default();
+    let mut rec = Recorder::default();
+    let at = Location {
+        source: Arc::from(&*shown),
+        line: 2,
+        column: 1,
+    };
+    evaluate(&apistream(&shown), Some(&at), &mut rec, &report);
+    let diags = report.take();
+    assert_eq!(rec.handles(), Vec::<String>::new());
+    assert_eq!(diags.len(), 1, "{diags:?}");
+    assert!(
+        diags[0].message.contains(&format!("{shown} → {shown}")),
+        "{diags:?}"
+    );
+}
+
 #[test]
 fn nesting_deeper_than_the_limit_is_stopped() {
     let dir = scratch("eval-deep");

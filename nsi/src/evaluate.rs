@@ -36,7 +36,16 @@ pub fn evaluate(
     sink: &mut dyn CommandSink,
     report: &dyn Report,
 ) {
-    let mut chain = Vec::new();
+    // The stream the call was read from is the first link of the chain: a file that
+    // evaluates itself is stopped before its commands are applied a second time.
+    let mut chain: Vec<Frame> = origin
+        .filter(|o| directory_of(&o.source).is_some())
+        .map(|o| Frame {
+            name: o.source.to_string(),
+            canonical: std::fs::canonicalize(&*o.source).ok(),
+        })
+        .into_iter()
+        .collect();
     Evaluator {
         sink,
         report,

@@ -24,10 +24,14 @@ pub fn sniff<R: BufRead>(r: &mut R) -> io::Result<Encoding> {
 
 /// Wraps `r` so that gzip input reads decompressed. Concatenated gzip members are read
 /// whole, as `gzip` itself does.
+const BOM: [u8; 3] = [0xef, 0xbb, 0xbf];
+
 pub fn decompressed<'a, R: Read + 'a>(mut r: R) -> io::Result<(Encoding, Box<dyn Read + 'a>)> {
     // A source may hand out one byte per read, so that one `fill_buf` could show `1f`
-    // without its `8b`: the magic is read whole first, then put back in front.
-    let mut head = [0u8; 2];
+    // without its `8b`: the magic is read whole first, then put back in front. Three
+    // bytes, so that a UTF-8 byte order mark (which editors on Windows write) is seen
+    // whole and dropped.
+    let mut head = [0u8; 3];
     let mut n = 0;
     while n < head.len() {
         match r.read(&mut head[n..]) {
@@ -37,12 +41,18 @@ pub fn decompressed<'a, R: Read + 'a>(mut r: R) -> io::Result<(Encoding, Box<dyn
             Err(e) => return Err(e),
         }
     }
-    let mut r = BufReader::with_capacity(1 << 16, io::Cursor::new(head).take(n as u64).chain(r));
+    let skip = if head[..n] == BOM { n as u64 } else { 0 };
+    let mut head = io::Cursor::new(head);
+    head.set_position(skip);
+    let mut r = BufReader::with_capacity(1 << 16, head.take(n as u64 - skip).chain(r));
     let enc = sniff(&mut r)?;
     Ok(match enc {
         Encoding::Gzip => {
             let mut inner =
                 BufReader::with_capacity(1 << 16, flate2::bufread::MultiGzDecoder::new(r));
+            if inner.fill_buf()?.starts_with(&BOM) {
+                inner.consume(BOM.len());
+            }
             let inner_enc = sniff(&mut inner)?;
             let enc = if inner_enc == Encoding::Binary {
                 Encoding::Binary

@@ -947,3 +947,26 @@ fn read_errors_are_reported_with_their_position() {
     assert_eq!(out.codes(), [(E, 4001, 3, 1)]);
     assert!(out.message(Code::IO).contains("disk on fire"));
 }
+
+/// A UTF-8 byte order mark before the first command (as Windows editors save files) is
+/// not part of the stream, plain, gzipped or read a few bytes at a time; a lone one is
+/// an empty stream.
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    let text = b"\xef\xbb\xbfCreate \"a\" \"mesh\"\n";
+    let want = [create("a", "mesh")];
+    for seed in 0..8 {
+        let out = read_trickle(text, seed);
+        out.clean();
+        assert!(bit_eq_all(&out.cmds, &want), "{:?}", out.cmds);
+        assert_eq!(out.at, [(1, 1)]);
+    }
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    std::io::Write::write_all(&mut gz, text).expect("gzip");
+    let out = read(&gz.finish().expect("gzip"));
+    out.clean();
+    assert!(bit_eq_all(&out.cmds, &want), "{:?}", out.cmds);
+    let out = read(b"\xef\xbb\xbf");
+    out.clean();
+    assert!(out.cmds.is_empty());
+}
