@@ -91,7 +91,7 @@ fn primvar(
             p.class = Some(view.class());
             Ok(Some(p))
         }
-        Err(e) => Err(format!("\"{name}\": {e:?}")),
+        Err(e) => Err(format!("\"{name}\": {e}")),
     }
 }
 
@@ -114,7 +114,7 @@ pub fn prepare(decl: &GeometryDecl, attrs: &Attributes) -> (Option<Prepared>, Ve
     let dropped = mesh.dropped.total();
     if dropped > 0 {
         problems.push(format!(
-            "{dropped} degenerate face(s) dropped ({:?})",
+            "{dropped} degenerate face(s) dropped ({})",
             mesh.dropped
         ));
     }

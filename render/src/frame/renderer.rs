@@ -1006,7 +1006,7 @@ impl Renderer {
             let desc = d.desc.clone();
             d.driver
                 .open(&desc)
-                .map_err(|e| format!("{name}: outputdriver \"{}\": {e:?}", d.handle))?;
+                .map_err(|e| format!("{name}: outputdriver \"{}\": {e}", d.handle))?;
         }
         let kinds: Vec<LayerSource> = layers.iter().map(LayerSource::of).collect();
         let mut spaces = self.spaces.clone();
@@ -1082,7 +1082,7 @@ impl Renderer {
                 if let Err(e) = d.driver.write(rect, &own)
                     && let Ok(mut errs) = errors.lock()
                 {
-                    errs.push(format!("{name}: outputdriver \"{}\": {e:?}", d.handle));
+                    errs.push(format!("{name}: outputdriver \"{}\": {e}", d.handle));
                 }
             }
         };
@@ -1229,7 +1229,7 @@ impl Renderer {
         for d in &drivers {
             let Ok(mut d) = d.lock() else { continue };
             if let Err(e) = d.driver.finish() {
-                return Err(format!("{name}: outputdriver \"{}\": {e:?}", d.handle));
+                return Err(format!("{name}: outputdriver \"{}\": {e}", d.handle));
             }
         }
         if let Some(e) = errors.into_inner().ok().and_then(|v| v.into_iter().next()) {

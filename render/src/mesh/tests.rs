@@ -184,6 +184,11 @@ fn degenerate_faces_are_dropped_and_counted_by_cause() {
         }
     );
     assert_eq!(m.dropped.total(), 7);
+    assert_eq!(
+        m.dropped.to_string(),
+        "2 with fewer than 3 distinct vertices, 2 with a non-finite point, 1 using a point \
+         twice, 1 of zero area, 1 with counts or indices out of range"
+    );
     assert_eq!(m.triangles, vec![[0, 1, 2]]);
     assert_eq!(m.faces, vec![5]);
     assert_eq!(m.corners, vec![[15, 16, 17]]);

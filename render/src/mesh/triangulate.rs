@@ -53,6 +53,26 @@ pub struct Dropped {
     pub malformed: usize,
 }
 
+/// The counts that are not zero, as "2 with fewer than 3 distinct vertices, 1 with a
+/// non-finite point".
+impl std::fmt::Display for Dropped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kinds = [
+            (self.too_few_vertices, "with fewer than 3 distinct vertices"),
+            (self.non_finite, "with a non-finite point"),
+            (self.repeated_index, "using a point twice"),
+            (self.zero_area, "of zero area"),
+            (self.malformed, "with counts or indices out of range"),
+        ];
+        let parts: Vec<String> = kinds
+            .iter()
+            .filter(|(n, _)| *n > 0)
+            .map(|(n, what)| format!("{n} {what}"))
+            .collect();
+        f.write_str(&parts.join(", "))
+    }
+}
+
 impl Dropped {
     pub fn total(&self) -> usize {
         self.too_few_vertices
