@@ -5,8 +5,10 @@
 //! Emissive triangles are sampled in proportion to area × the luminance of their emission
 //! at the centroid (plus a floor of 5% of the mean, so a triangle whose centroid happens to
 //! be dark is still sampled: the estimate stays unbiased). Environments are sampled
-//! uniformly within their cone. One light source (the triangle set, or one environment)
-//! is chosen per sample, uniformly.
+//! by their importance maps within their cone. One light source (the triangle set, or one
+//! environment) is chosen per sample, uniformly; a sample counts its source's radiance
+//! only, and its pdf is that source's, selection included ([`LightSet::triangle_pdf`],
+//! [`LightSet::env_pdf`]), which is what MIS weighs a BSDF-sampled hit or escape with.
 
 use std::sync::Arc;
 
@@ -260,15 +262,24 @@ impl LightSet {
         (pa * dist2 / cos) as f32 / self.sources() as f32
     }
 
-    /// The solid-angle pdf of sampling direction `d` toward the environments.
-    pub fn env_pdf(&self, d: Vec3) -> f32 {
-        let sum: f32 = self
-            .envs
-            .iter()
-            .filter(|e| e.contains(d))
-            .map(|e| e.map.as_ref().map_or(1.0 / e.solid_angle, |m| m.pdf(d)))
-            .sum();
-        sum / self.sources().max(1) as f32
+    /// The solid-angle pdf with which [`sample`](Self::sample) picks environment `index`
+    /// and, within it, direction `d` (selection included; 0 outside its cone, and for a
+    /// directional light, which no ray hits).
+    ///
+    /// Each environment is a light of its own: next-event estimation credits a sample of
+    /// environment `i` with `i`'s radiance alone, divided by this pdf, so a ray escaping
+    /// the scene weighs each environment it sees by its own pdf, never by the sum over the
+    /// environments (that sum is the pdf of a sample that counted every environment's
+    /// radiance).
+    pub fn env_pdf(&self, index: usize, d: Vec3) -> f32 {
+        let Some(e) = self.envs.get(index) else {
+            return 0.0;
+        };
+        if !e.contains(d) {
+            return 0.0;
+        }
+        let p = e.map.as_ref().map_or(1.0 / e.solid_angle, |m| m.pdf(d));
+        p / self.sources().max(1) as f32
     }
 
     /// Each environment's radiance along `d`, given to `each(index, radiance)` (a camera ray
@@ -337,7 +348,7 @@ impl LightSet {
             wi,
             dist: f64::INFINITY,
             le,
-            pdf: self.env_pdf(wi),
+            pdf: self.env_pdf(index, wi),
             delta: false,
         })
     }

@@ -176,24 +176,28 @@ pub fn trace_path(
         };
         let dir = r.dir.normalize_or_zero().as_vec3();
         let Some(hit) = hit else {
-            let w = prev_pdf.map_or(1.0, |p| {
-                weight(
-                    s.strategy,
-                    false,
-                    p,
-                    1.0,
-                    scene.lights.env_pdf(dir),
-                    prev_lights,
-                )
-            });
-            if w > 0.0 {
+            // The ray sees every environment whose cone holds it; each is a light of its
+            // own for next-event estimation, so each is weighed by its own pdf.
+            let bsdf_counts = prev_pdf.is_none() || s.strategy != Strategy::Light;
+            if bsdf_counts {
                 let (rad, grp) = (&mut radiance, &mut groups);
-                scene
-                    .lights
-                    .env_radiance(scene, th, dir, raytype, &mut |i, le| {
+                let lights = scene.lights;
+                lights.env_radiance(scene, th, dir, raytype, &mut |i, le| {
+                    let w = prev_pdf.map_or(1.0, |p| {
+                        weight(
+                            s.strategy,
+                            false,
+                            p,
+                            1.0,
+                            lights.env_pdf(i, dir),
+                            prev_lights,
+                        )
+                    });
+                    if w > 0.0 {
                         let c = clamped(throughput * le * w, s.clamp_indirect, bounces > 0);
                         credit(rad, grp, scene.groups.mask(LightSource::Env(i)), c);
-                    });
+                    }
+                });
             }
             break;
         };
