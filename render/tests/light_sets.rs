@@ -1,0 +1,192 @@
+//! `outputlayer.lightset` (spec E.3, G "light layers"): lights connected directly, `set`
+//! nodes of lights (their `members`, E.16), sets of sets, and both at once. A layer holds
+//! exactly the contributions of its lights: the path tracer credits each contribution to
+//! the layers of the light it came from, from the same samples as the beauty, so layers
+//! whose light sets partition the lights add up to the beauty pixel for pixel (to f32
+//! rounding).
+
+use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
+use nodal_engine::Engine;
+use nodal_nsi::ascii::read_stream;
+use nodal_nsi::diagnostic::Collect;
+use nodal_nsi::{Diagnostic, Level};
+use nodal_render::frame::Renderer;
+use std::path::Path;
+use std::sync::Arc;
+
+fn shader(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shadevm/shaders")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// A layer `name` of `Ci` with the light set `lights` (handles connected to its
+/// `lightset`, in that order).
+fn layer(name: &str, lights: &[&str]) -> String {
+    let mut s = format!(
+        r#"
+Create "{name}" "outputlayer"
+SetAttribute "{name}" "variablename" "string" 1 "Ci" "scalarformat" "string" 1 "float" "layername" "string" 1 "{name}"
+Connect "drv" "" "{name}" "outputdrivers"
+Connect "{name}" "" "scr" "outputlayers"
+"#
+    );
+    for l in lights {
+        s += &format!("Connect \"{l}\" \"\" \"{name}\" \"lightset\"\n");
+    }
+    s
+}
+
+/// Camera over a lambert quad lit by two area lights `L` and `L2` (invisible to the
+/// camera) and an environment `sky`; sets `s2` = {L2}, `nest` = {s2}, `mix` = {L, nest}.
+fn scene(file: &Path) -> String {
+    let mut s = format!(
+        r#"
+Create "camxf" "transform"
+SetAttribute "camxf" "transformationmatrix" "doublematrix" 1 [1 0 0 0 0 1 0 0 0 0 1 0 0 0 5 1]
+Connect "camxf" "" ".root" "objects"
+Create "cam" "perspectivecamera"
+SetAttribute "cam" "fov" "float" 1 90
+Connect "cam" "" "camxf" "objects"
+Create "scr" "screen"
+SetAttribute "scr" "resolution" "int[2]" 1 [24 24] "oversampling" "int" 1 16
+Connect "scr" "" "cam" "screens"
+Create "drv" "outputdriver"
+SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{file}"
+Create "q" "mesh"
+SetAttribute "q" "nvertices" "int" 1 4 "P" "point" 4 [ -20 -20 0  20 -20 0  20 20 0  -20 20 0 ]
+Connect "q" "" ".root" "objects"
+Create "lam" "shader"
+SetAttribute "lam" "shaderfilename" "string" 1 "{lambert}"
+Create "a" "attributes"
+Connect "lam" "Ci" "a" "surfaceshader"
+Connect "a" "" "q" "geometryattributes"
+Create "em" "shader"
+SetAttribute "em" "shaderfilename" "string" 1 "{emitter}" "power" "float" 1 40
+Create "la" "attributes"
+SetAttribute "la" "visibility.camera" "int" 1 0
+Connect "em" "Ci" "la" "surfaceshader"
+Create "L" "mesh"
+SetAttribute "L" "nvertices" "int" 1 4 "P" "point" 4 [ -1 -1 2  -1 1 2  1 1 2  1 -1 2 ]
+Connect "L" "" ".root" "objects"
+Connect "la" "" "L" "geometryattributes"
+Create "L2" "mesh"
+SetAttribute "L2" "nvertices" "int" 1 4 "P" "point" 4 [ 3 -1 2  3 1 2  5 1 2  5 -1 2 ]
+Connect "L2" "" ".root" "objects"
+Connect "la" "" "L2" "geometryattributes"
+Create "sky" "environment"
+SetAttribute "sky" "angle" "double" 1 90
+Connect "sky" "" ".root" "objects"
+Create "skysh" "shader"
+SetAttribute "skysh" "shaderfilename" "string" 1 "{env}" "intensity" "float" 1 0.5
+Create "skya" "attributes"
+Connect "skysh" "Ci" "skya" "surfaceshader"
+Connect "skya" "" "sky" "geometryattributes"
+Create "s2" "set"
+Connect "L2" "" "s2" "members"
+Create "nest" "set"
+Connect "s2" "" "nest" "members"
+Create "mix" "set"
+Connect "L" "" "mix" "members"
+Connect "nest" "" "mix" "members"
+"#,
+        file = file.display(),
+        lambert = shader("lambert.oso"),
+        emitter = shader("emitter.oso"),
+        env = shader("environmentlight.oso"),
+    );
+    s += &layer("beauty", &[]);
+    s += &layer("direct_L", &["L"]);
+    s += &layer("direct_L2", &["L2"]);
+    s += &layer("set_L2", &["s2"]);
+    s += &layer("nested_L2", &["nest"]);
+    s += &layer("direct_sky", &["sky"]);
+    // A set and a light connected directly.
+    s += &layer("set_and_sky", &["s2", "sky"]);
+    // A set holding a light and a set.
+    s += &layer("mixed_set", &["mix"]);
+    s
+}
+
+fn render(nsi: &str) {
+    let report = Arc::new(Collect::default());
+    let mut engine = Engine::new(report.clone());
+    read_stream(nsi.as_bytes(), "<test>", &mut engine, &*report);
+    engine.synchronize();
+    let snapshot = engine.snapshot();
+    let frame = Renderer::new().render(&snapshot, &*report, None);
+    let problems: Vec<Diagnostic> = report
+        .take()
+        .into_iter()
+        .filter(|d| d.level >= Level::Warning)
+        .collect();
+    assert!(problems.is_empty(), "{problems:#?}");
+    assert_eq!(frame.views_rendered, 1, "{frame:?}");
+}
+
+/// The red channel of every layer of the file.
+fn layers(path: &Path) -> std::collections::BTreeMap<String, Vec<f64>> {
+    let image =
+        read_all_flat_layers_from_file(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out = std::collections::BTreeMap::new();
+    for c in &image.layer_data[0].channel_data.list {
+        let name = c.name.to_string();
+        let Some(layer) = name.strip_suffix(".R") else {
+            continue;
+        };
+        let v = match &c.sample_data {
+            FlatSamples::F16(v) => v.iter().map(|h| f64::from(h.to_f32())).collect(),
+            FlatSamples::F32(v) => v.iter().map(|&x| f64::from(x)).collect(),
+            FlatSamples::U32(_) => panic!("u32 samples"),
+        };
+        out.insert(layer.to_string(), v);
+    }
+    out
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// `a` equals the sum of `parts`, pixel for pixel, to f32 rounding.
+fn assert_sum(img: &std::collections::BTreeMap<String, Vec<f64>>, a: &str, parts: &[&str]) {
+    let get = |n: &str| {
+        img.get(n)
+            .unwrap_or_else(|| panic!("no layer {n} in {:?}", img.keys()))
+    };
+    let total = get(a);
+    for (i, &t) in total.iter().enumerate() {
+        let s: f64 = parts.iter().map(|p| get(p)[i]).sum();
+        assert!(
+            (t - s).abs() <= 1e-5 * t.abs().max(1e-3),
+            "{a} at pixel {i}: {t} but {parts:?} add up to {s}"
+        );
+    }
+}
+
+#[test]
+#[ignore = "needs the engine to expand a set's `members` in Engine::lightset (engine/src/snapshot.rs), which reads `objects`"]
+fn light_sets_through_set_nodes_hold_their_members_only() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("light_sets");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("layers.exr");
+    let _ = std::fs::remove_file(&path);
+    render(&scene(&path));
+    let img = layers(&path);
+    for (name, v) in &img {
+        eprintln!("{name}: mean {:.4}", mean(v));
+    }
+    // The lights partition the beauty.
+    assert_sum(&img, "beauty", &["direct_L", "direct_L2", "direct_sky"]);
+    // Every light gives something, so a layer of some of them is less than the beauty.
+    for l in ["direct_L", "direct_L2", "direct_sky"] {
+        assert!(mean(&img[l]) > 0.01, "{l}: {}", mean(&img[l]));
+    }
+    // A set is its members, nested sets included; mixed with direct lights.
+    assert_sum(&img, "set_L2", &["direct_L2"]);
+    assert_sum(&img, "nested_L2", &["direct_L2"]);
+    assert_sum(&img, "set_and_sky", &["direct_L2", "direct_sky"]);
+    assert_sum(&img, "mixed_set", &["direct_L", "direct_L2"]);
+}
