@@ -650,3 +650,59 @@ fn unreadable_shader_names_the_file_and_reason() {
     let err = stderr(&o);
     assert!(err.contains("broken.oso"), "{err}");
 }
+
+/// Reads the first line of `nodal ARGS`'s stdout, closes the pipe as `| head -1` does,
+/// and returns that line, the exit status and stderr.
+fn first_line_then_close(args: &[&str], dir: &Path) -> (String, Option<i32>, String) {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::Stdio;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_nodal"))
+        .args(args)
+        .current_dir(dir)
+        .env_remove("OSL_SHADER_PATH")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run nodal");
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap(); // the reader (and the pipe's read end) is dropped here
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    (line, child.wait().unwrap().code(), err)
+}
+
+#[test]
+fn closed_stdout_ends_quietly() {
+    // 40 000 lines of ~170 bytes: far more than a pipe holds, so writes meet EPIPE.
+    let (line, code, err) = first_line_then_close(
+        &["shade", "-g", "200", "200", "globals"],
+        Path::new(SHADERS),
+    );
+    assert_eq!(
+        line,
+        globals_line(
+            "0",
+            "0",
+            "0.00502513",
+            "0.00502513",
+            "0.00502513",
+            "0.00502513"
+        )
+    );
+    assert_eq!((code, err.as_str()), (Some(0), ""));
+    // --print's pixel lines go through the same writer.
+    let (line, code, err) = first_line_then_close(
+        &[
+            "shade", "-g", "200", "200", "--print", "-o", "Cout", "null", "globals",
+        ],
+        Path::new(SHADERS),
+    );
+    assert_eq!((line.as_str(), code, err.as_str()), ("\n", Some(0), ""));
+}

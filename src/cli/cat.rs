@@ -1,10 +1,10 @@
 //! `nodal cat`: parse streams and write them back in normal form.
 
 use super::exit;
-use super::io::{STDIO, StderrReport, open_input};
+use super::io::{STDIO, StderrReport, open_input, stdout, stdout_closed};
 use nodal_nsi::ascii::{Writer, read_stream};
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// Parse NSI stream files and write them out again as one normalised ASCII stream.
@@ -28,7 +28,7 @@ pub struct Args {
 pub fn run(args: &Args) -> u8 {
     let to_stdout = args.output.as_os_str() == STDIO;
     if !to_stdout && let Some(input) = same_file_as_input(&args.output, &args.files) {
-        eprintln!(
+        crate::errln!(
             "error: the output '{}' is also the input '{}'; writing it would destroy the input",
             args.output.display(),
             input.display()
@@ -41,7 +41,7 @@ pub fn run(args: &Args) -> u8 {
         args.output.display().to_string()
     };
     let out: Box<dyn Write> = if to_stdout {
-        Box::new(io::stdout().lock())
+        Box::new(stdout())
     } else {
         match File::create(&args.output) {
             Ok(f) => Box::new(f),
@@ -63,6 +63,9 @@ pub fn run(args: &Args) -> u8 {
         if let Some(e) = writer.take_error() {
             report.file_error(&out_name, format!("cannot write: {e}"));
             return exit::ERRORS;
+        }
+        if stdout_closed() {
+            break; // the reader has gone (`| head`): the rest would be dropped
         }
     }
     if let Err(e) = writer.flush() {

@@ -19,7 +19,7 @@ pub struct Args {
 
 pub fn run(args: &Args) -> u8 {
     let applied = apply(&args.files);
-    println!("{}", applied.summary());
+    crate::outln!("{}", applied.summary());
     if applied.errors > 0 {
         exit::ERRORS
     } else {

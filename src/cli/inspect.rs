@@ -33,9 +33,9 @@ pub struct Args {
 pub fn run(args: &Args) -> u8 {
     let (applied, engine) = load(&args.files);
     if args.json {
-        println!("{}", to_json(&engine));
+        crate::outln!("{}", to_json(&engine));
     } else {
-        print!("{}", to_text(&engine));
+        crate::out!("{}", to_text(&engine));
     }
     if applied.errors > 0 {
         exit::ERRORS

@@ -53,7 +53,7 @@ impl Frames {
             .render(&snapshot, &*self.report, Some(&progress));
         bar.finish_and_clear();
         self.frames += 1;
-        eprintln!(
+        crate::errln!(
             "frame {}: {} rendered, {} camera rays",
             self.frames,
             plural(frame.views_rendered, "view", "views"),
@@ -91,7 +91,7 @@ pub fn run(args: &Args) -> u8 {
     if frames.frames == 0 {
         frames.render();
     }
-    println!(
+    crate::outln!(
         "{}, {}: {}, {}; {}",
         plural(args.files.len(), "file", "files"),
         plural(commands, "command", "commands"),

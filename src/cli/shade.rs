@@ -52,8 +52,8 @@ pub struct Args {
 }
 
 fn usage_error(msg: &str) -> u8 {
-    eprintln!("nodal shade: error: {msg}");
-    eprintln!("Try `nodal shade --help` for an explanation of all arguments");
+    crate::errln!("nodal shade: error: {msg}");
+    crate::errln!("Try `nodal shade --help` for an explanation of all arguments");
     exit::USAGE
 }
 
@@ -173,8 +173,7 @@ fn replay_messages(messages: Vec<services::Message>, opts: &args::Options) {
     const HISTORY: usize = 25;
     let mut seen_err: VecDeque<String> = VecDeque::new();
     let mut seen_warn: VecDeque<String> = VecDeque::new();
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    let mut out = crate::cli::io::stdout();
     let mut warnings = 0usize;
     for m in messages {
         let (prefix, seen) = match m.kind {
@@ -201,7 +200,7 @@ fn replay_messages(messages: Vec<services::Message>, opts: &args::Options) {
             seen.push_back(m.text.clone());
         }
         let _ = out.flush();
-        eprintln!("{prefix}{}", m.text);
+        crate::errln!("{prefix}{}", m.text);
     }
     let _ = out.flush();
 }
@@ -212,46 +211,49 @@ pub fn run(a: &Args) -> u8 {
         Err(e) => return usage_error(&e),
     };
     if opts.help {
-        print!("{}", args::USAGE);
+        crate::out!("{}", args::USAGE);
         return exit::OK;
     }
     if let Err(e) = output::check_files(&opts) {
-        eprintln!("ERROR: {e}");
+        crate::errln!("ERROR: {e}");
         return exit::ERRORS;
     }
     let spec = match declare_group(&opts.setup) {
         Ok(s) => s,
         Err(SetupError::Usage(m)) => {
-            eprintln!("{m}");
-            eprintln!("Try `nodal shade --help` for an explanation of all arguments");
+            crate::errln!("{m}");
+            crate::errln!("Try `nodal shade --help` for an explanation of all arguments");
             return exit::USAGE;
         }
         Err(SetupError::Load(m)) => {
-            eprintln!("ERROR: {m}");
+            crate::errln!("ERROR: {m}");
             return exit::ERRORS;
         }
     };
     for c in &spec.connections {
-        println!(
+        crate::outln!(
             "Connect {}.{} to {}.{}",
-            c.src_layer, c.src_param, c.dst_layer, c.dst_param
+            c.src_layer,
+            c.src_param,
+            c.dst_layer,
+            c.dst_param
         );
     }
     let group =
         match ShaderGroup::build(&spec.layers, &spec.connections, ClosureRegistry::standard()) {
             Ok(g) => g,
             Err(e) => {
-                eprintln!("ERROR: {e}");
+                crate::errln!("ERROR: {e}");
                 return exit::ERRORS;
             }
         };
     for w in group.warnings() {
-        eprintln!("WARNING: {w}");
+        crate::errln!("WARNING: {w}");
     }
 
     // Outputs: the user's, or Cout to null.
     if !opts.outputs.is_empty() {
-        println!();
+        crate::outln!();
     }
     let requested = if opts.outputs.is_empty() {
         vec![("Cout".to_string(), "null".to_string())]
@@ -261,7 +263,7 @@ pub fn run(a: &Args) -> u8 {
     let mut outputs: Vec<Output> = resolve_outputs(&group, &requested, &opts);
     for o in &outputs {
         if o.file != "null" {
-            println!("Output {} to {}", o.var, o.file);
+            crate::outln!("Output {} to {}", o.var, o.file);
         }
     }
 
@@ -270,12 +272,14 @@ pub fn run(a: &Args) -> u8 {
     let iters = opts.iters.max(1);
     {
         use std::io::Write;
-        let stdout = std::io::stdout();
-        let mut out = stdout.lock();
-        for iter in 0..iters {
+        let mut out = crate::cli::io::stdout();
+        'shade: for iter in 0..iters {
             let save = iter == iters - 1;
             for y in 0..opts.yres {
                 for x in 0..opts.xres {
+                    if crate::cli::io::stdout_closed() {
+                        break 'shade; // nobody reads what is left (`| head`)
+                    }
                     let sg = services::shader_globals(&opts, x, y);
                     ctx.execute(&group, &sg, &rend);
                     if save {
@@ -295,7 +299,7 @@ pub fn run(a: &Args) -> u8 {
     replay_messages(messages, &opts);
 
     if requested.len() == 1 && requested[0].1 == "null" {
-        println!();
+        crate::outln!();
     }
     let mut status = exit::OK;
     if !opts.print {
@@ -304,7 +308,7 @@ pub fn run(a: &Args) -> u8 {
                 continue;
             }
             if let Err(e) = o.write(Path::new(&o.file), &opts) {
-                eprintln!("ERROR: Could not write \"{}\": {e}", o.file);
+                crate::errln!("ERROR: Could not write \"{}\": {e}", o.file);
                 status = exit::ERRORS;
             }
         }
