@@ -249,6 +249,11 @@ impl Engine {
             NodeType::Attributes => {
                 dirty.attribute_nodes.insert(e);
             }
+            NodeType::FaceSet => {
+                dirty
+                    .candidates
+                    .extend(crate::facesets::meshes_of(&self.world, e));
+            }
             NodeType::Shader => {
                 dirty.shaders.insert(e);
             }
@@ -280,8 +285,16 @@ impl Engine {
             b"objects" | b"sourcemodels" => {
                 dirty.structure.insert(to);
             }
+            b"facesets" => {
+                dirty.candidates.insert(to);
+            }
             b"geometryattributes" => {
-                if to_ty == Some(NodeType::Set) {
+                if to_ty == Some(NodeType::FaceSet) {
+                    dirty.candidates.insert(to);
+                    dirty
+                        .candidates
+                        .extend(crate::facesets::meshes_of(&self.world, to));
+                } else if to_ty == Some(NodeType::Set) {
                     for m in incoming(&self.world, to, Some(b"members")) {
                         dirty.candidates.insert(m.from);
                     }

@@ -17,6 +17,7 @@ mod change;
 pub mod connection;
 mod dirty;
 mod dump;
+pub mod facesets;
 pub mod geometry;
 mod instances;
 mod lifecycle;

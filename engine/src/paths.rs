@@ -2,6 +2,7 @@
 //! `sourcemodels`) connections. Every path that ends at a geometry is one render instance;
 //! a geometry under two transforms has two paths.
 
+use crate::facesets::FaceSetRecord;
 use crate::resolve::ResolvedSet;
 use crate::xform::Motion;
 use bevy_ecs::entity::Entity;
@@ -34,6 +35,8 @@ pub struct PathNode {
     pub instance: Option<(u32, DMat4)>,
     pub world: Arc<Motion>,
     pub attrs: Arc<ResolvedSet>,
+    /// A mesh's facesets, resolved on top of `attrs`.
+    pub facesets: Arc<[FaceSetRecord]>,
 }
 
 impl PathNode {
@@ -62,6 +65,7 @@ impl Paths {
             instance: None,
             world: Arc::new(Motion::default()),
             attrs: Arc::new(ResolvedSet::new()),
+            facesets: Arc::from([]),
         });
         let mut by_entity: HashMap<Entity, HashSet<PathId>> = HashMap::new();
         by_entity.entry(root_entity).or_default().insert(root);

@@ -3,6 +3,7 @@
 
 use crate::attributes::Attributes;
 use crate::connection::incoming;
+use crate::facesets::FaceSetRecord;
 use crate::geometry::GeometryDecl;
 use crate::networks::slot_connections;
 use crate::node::NodeType;
@@ -43,6 +44,19 @@ pub struct InstanceRecord {
     pub geometry: usize,
     pub world: Arc<Motion>,
     pub attributes: Arc<ResolvedSet>,
+    /// A mesh's facesets: some of its faces with other attributes.
+    pub facesets: Arc<[FaceSetRecord]>,
+}
+
+impl InstanceRecord {
+    /// The shader nodes its attributes and its facesets' connect to slots.
+    fn slots(&self) -> Vec<Entity> {
+        let mut v: Vec<Entity> = slot_connections(&self.attributes).collect();
+        for f in self.facesets.iter() {
+            v.extend(slot_connections(&f.attributes));
+        }
+        v
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -329,10 +343,11 @@ impl Engine {
                 continue;
             };
             let record = &mut snap.instances[i];
-            layout.remove_slots(slot_connections(&record.attributes));
+            layout.remove_slots(record.slots().into_iter());
             record.world = node.world.clone();
             record.attributes = node.attrs.clone();
-            layout.add_slots(slot_connections(&record.attributes));
+            record.facesets = node.facesets.clone();
+            layout.add_slots(record.slots().into_iter());
         }
         // Unviewed screens depend only on the structure: kept.
         snap.generation = self.generation;
@@ -371,14 +386,15 @@ impl Engine {
                 };
                 let (path, pid) = self.handle_path(&mut handles, id);
                 seen.insert(id, ());
-                layout.add_slots(slot_connections(&node.attrs));
                 let record = InstanceRecord {
                     id: pid,
                     path,
                     geometry: g,
                     world: node.world.clone(),
                     attributes: node.attrs.clone(),
+                    facesets: node.facesets.clone(),
                 };
+                layout.add_slots(record.slots().into_iter());
                 instances.push((record, id));
             } else if ty.is_camera() {
                 let (path, _) = self.handle_path(&mut handles, id);

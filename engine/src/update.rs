@@ -12,6 +12,7 @@
 use crate::change::ChangeReport;
 use crate::connection::{incoming, outgoing};
 use crate::dirty::Dirty;
+use crate::facesets::{self, FaceSetRecord};
 use crate::geometry;
 use crate::instances;
 use crate::node::{Node, NodeType};
@@ -55,7 +56,10 @@ impl Engine {
                 continue;
             }
             for l in outgoing(&self.world, a, Some(b"geometryattributes")) {
-                if self.type_of(l.to) == Some(&NodeType::Set) {
+                if self.type_of(l.to) == Some(&NodeType::FaceSet) {
+                    candidates.insert(l.to);
+                    candidates.extend(facesets::meshes_of(&self.world, l.to));
+                } else if self.type_of(l.to) == Some(&NodeType::Set) {
                     candidates.extend(
                         incoming(&self.world, l.to, Some(b"members"))
                             .into_iter()
@@ -205,7 +209,7 @@ impl Engine {
         entity: Entity,
         instance: Option<(u32, DMat4)>,
         depth: u32,
-    ) -> (Arc<Motion>, Arc<ResolvedSet>) {
+    ) -> (Arc<Motion>, Arc<ResolvedSet>, Arc<[FaceSetRecord]>) {
         let (pw, pa) = match parent {
             Some(p) => {
                 let n = &self.paths.nodes[p];
@@ -223,7 +227,28 @@ impl Engine {
         }
         let cands = self.candidates(entity);
         let attrs = merge(&pa, &cands, depth);
-        (world, attrs)
+        let facesets = self.resolve_facesets(entity, &attrs, depth);
+        (world, attrs, facesets)
+    }
+
+    /// The facesets of a mesh on a path whose attributes are `attrs`.
+    fn resolve_facesets(
+        &mut self,
+        mesh: Entity,
+        attrs: &Arc<ResolvedSet>,
+        depth: u32,
+    ) -> Arc<[FaceSetRecord]> {
+        if self.type_of(mesh) != Some(&NodeType::Mesh) {
+            return Arc::from([]);
+        }
+        let sets = facesets::facesets_of(&self.world, mesh);
+        sets.into_iter()
+            .map(|fs| FaceSetRecord {
+                handle: self.handle_of(fs),
+                faces: facesets::faces(&self.world, fs),
+                attributes: merge(attrs, &self.candidates(fs), depth + 1),
+            })
+            .collect()
     }
 
     /// Recomputes one path; true when its world matrix or attributes changed.
@@ -233,7 +258,7 @@ impl Engine {
             let n = &self.paths.nodes[p];
             (n.parent, n.entity, n.instance, n.depth)
         };
-        let (world, attrs) = self.evaluate(parent, entity, instance, depth);
+        let (world, attrs, facesets) = self.evaluate(parent, entity, instance, depth);
         let n = &mut self.paths.nodes[p];
         // Every recomputed instance, changed or not: its record takes the new `Arc`s, as a
         // snapshot built from the path tree would.
@@ -243,9 +268,11 @@ impl Engine {
             layout.recomputed.insert(p);
         }
         let world_changed = !world.bit_eq(&n.world);
-        let attrs_changed = !Arc::ptr_eq(&attrs, &n.attrs) && *attrs != *n.attrs;
+        let attrs_changed =
+            (!Arc::ptr_eq(&attrs, &n.attrs) && *attrs != *n.attrs) || *facesets != *n.facesets;
         n.world = world;
         n.attrs = attrs;
+        n.facesets = facesets;
         let ty = self.type_of(entity).cloned();
         if ty.as_ref().is_some_and(NodeType::is_geometry) {
             report.instances_moved += usize::from(world_changed);
@@ -269,7 +296,7 @@ impl Engine {
         let mut stack = vec![(parent, entity, instance)];
         while let Some((parent, entity, instance)) = stack.pop() {
             let depth = self.paths.nodes[parent].depth + 1;
-            let (world, attrs) = self.evaluate(Some(parent), entity, instance, depth);
+            let (world, attrs, facesets) = self.evaluate(Some(parent), entity, instance, depth);
             let newly_reachable = !self.paths.is_reachable(entity);
             let ty = self.type_of(entity).cloned();
             let kind = match &ty {
@@ -286,6 +313,7 @@ impl Engine {
                 instance,
                 world,
                 attrs,
+                facesets,
             });
             if first.is_none() {
                 first = Some(id);
