@@ -20,8 +20,11 @@ fn scene(faces: &str) -> Scene {
     ))
 }
 
+/// A faceset's faces and `Cs`.
+type FaceColour = (Vec<i32>, Vec<f32>);
+
 /// The `Cs` of the instance, and of each of its facesets with their faces.
-fn colours(s: &mut Scene) -> (Vec<f32>, Vec<(Vec<i32>, Vec<f32>)>) {
+fn colours(s: &mut Scene) -> (Vec<f32>, Vec<FaceColour>) {
     let snap = s.engine.snapshot();
     assert_eq!(snap.instances.len(), 1);
     let inst = &snap.instances[0];
