@@ -174,11 +174,10 @@ impl Engine {
                 continue;
             }
             if self.type_of(e) == Some(&NodeType::Set) {
-                stack.extend(
-                    incoming(&self.world, e, Some(b"objects"))
-                        .into_iter()
-                        .map(|l| l.from),
-                );
+                // A set's members arrive on `members` (nsi-spec §E.16); `objects` as well.
+                let members = incoming(&self.world, e, Some(b"members"));
+                let objects = incoming(&self.world, e, Some(b"objects"));
+                stack.extend(members.into_iter().chain(objects).map(|l| l.from));
             } else {
                 out.push(self.handle_of(e));
             }

@@ -25,7 +25,7 @@ Create "inner" "set"
 Connect "l2" "" "inner" "objects"
 Create "outer" "set"
 Connect "inner" "" "outer" "objects"
-Connect "l3" "" "outer" "objects"
+Connect "l3" "" "outer" "members"
 Connect "l1" "" "key" "lightset"
 Connect "outer" "" "key" "lightset"
 "#;

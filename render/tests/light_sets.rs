@@ -167,7 +167,6 @@ fn assert_sum(img: &std::collections::BTreeMap<String, Vec<f64>>, a: &str, parts
 }
 
 #[test]
-#[ignore = "needs the engine to expand a set's `members` in Engine::lightset (engine/src/snapshot.rs), which reads `objects`"]
 fn light_sets_through_set_nodes_hold_their_members_only() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("light_sets");
     std::fs::create_dir_all(&dir).unwrap();
