@@ -48,12 +48,42 @@ fn arrays_components_and_clamped_indices() {
         out,
         "c 0.1 5 0.3 a 1 10 3 4 m 1 2 3 4 5 6 7 8 100 10 11 12 13 14 15 16 len 4\n\n"
     );
-    // Out-of-range indices are reported with the valid range, as testshade prints errors.
+    // Out-of-range indices are reported with the symbol and its valid range, as testshade
+    // prints OSL's errors (an unnamed group and layer).
     for want in [
-        "ERROR: Index [5] out of range [0..3]",
-        "ERROR: Index [-5] out of range [0..3]",
+        "ERROR: Index [5] out of range a2[0..3]: vm_access.osl:20 (group <unnamed group>, \
+         layer 0 <unnamed layer>, shader vm_access)\n",
+        "ERROR: Index [-5] out of range arr[0..3]: vm_access.osl:29 (group <unnamed group>, \
+         layer 0 <unnamed layer>, shader vm_access)\n",
     ] {
         assert!(err.contains(want), "{want} not in {err}");
+    }
+}
+
+#[test]
+fn matrix_rows_and_columns_are_checked_apart_in_named_layers() {
+    // i = 4 clamps to row 3, j = -1 to column 0: m[3][1] = 14, m[1][0] = 5, m[3][3] = 16;
+    // w[-1][4] = 9 writes w[0][3]. --groupname and --layer name the group and the layer.
+    let (out, err, code) = shade(&[
+        "-g",
+        "1",
+        "1",
+        "--groupname",
+        "net",
+        "--layer",
+        "lay",
+        "vm_range",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(out, "14 5 16 3 30\n0 0 0 9 0 0 0 0 0 0 0 0 0 0 0 0\n\n");
+    let tail = "(group net, layer 0 lay, shader vm_range)\n";
+    for want in [
+        format!("ERROR: Index [4] out of range m[0..3]: vm_range.osl:7 {tail}"),
+        format!("ERROR: Index [-1] out of range m[0..3]: vm_range.osl:8 {tail}"),
+        format!("ERROR: Index [7] out of range m[0..3]: vm_range.osl:9 {tail}"),
+        format!("ERROR: Index [4] out of range w[0..3]: vm_range.osl:11 {tail}"),
+    ] {
+        assert!(err.contains(&want), "{want} not in {err}");
     }
 }
 

@@ -57,13 +57,64 @@ fn components_arrays_and_matrix_elements() {
     // OSL reports every out-of-range index with the valid range and clamps.
     let errors = svc.errors();
     for want in [
-        "Index [5] out of range [0..3]",
-        "Index [5] out of range [0..2]",
-        "Index [-5] out of range [0..3]",
+        "Index [5] out of range a2[0..3]: vm_access.osl:20 ",
+        "Index [5] out of range c[0..2]: vm_access.osl:28 ",
+        "Index [-5] out of range arr[0..3]: vm_access.osl:29 ",
     ] {
         assert!(errors.contains(want), "{want:?} not in {errors:?}");
     }
     assert_eq!(errors.matches("ERROR: ").count(), 3, "{errors}");
+}
+
+/// OSL's `osl_range_check`: a matrix element checks its row, then its column, each against
+/// 0..3 and clamped (not the flat index row·4 + col against 0..15); each message is
+/// `Index [i] out of range SYM[0..n]: FILE:LINE (group G, layer L NAME, shader S)`.
+#[test]
+fn range_checks_clamp_rows_and_columns_and_name_the_symbol() {
+    let mut g = single("vm_range", vec![]);
+    let (_, svc) = shade(&g, &grid(0, 0, 1, 1));
+    // i = 4, j = -1, k = 7. m = 1..16 row-major: m[3][1] = 14, m[1][0] = 5, m[3][3] = 16;
+    // c[2] = 3; scoped[1] = 30; w[-1][4] = 9 writes w[0][3].
+    assert_eq!(svc.out(), "14 5 16 3 30\n0 0 0 9 0 0 0 0 0 0 0 0 0 0 0 0\n");
+    let at = |line: u32| {
+        format!(": vm_range.osl:{line} (group <unnamed group>, layer 0 vm_range, shader vm_range)")
+    };
+    let want = [
+        format!("ERROR: Index [4] out of range m[0..3]{}", at(7)),
+        format!("ERROR: Index [-1] out of range m[0..3]{}", at(8)),
+        format!("ERROR: Index [4] out of range m[0..3]{}", at(9)),
+        format!("ERROR: Index [7] out of range m[0..3]{}", at(9)),
+        format!("ERROR: Index [-1] out of range w[0..3]{}", at(11)),
+        format!("ERROR: Index [4] out of range w[0..3]{}", at(11)),
+        format!("ERROR: Index [7] out of range c[0..2]{}", at(13)),
+        // Declared in the loop's scope: oslc's ___369_scoped, unmangled as OSL does.
+        format!("ERROR: Index [4] out of range scoped[0..1]{}", at(17)),
+    ];
+    assert_eq!(svc.errors(), want.concat());
+
+    // A named group is named; in-range indices report nothing.
+    g.set_name("net");
+    let (_, svc) = shade(&g, &grid(0, 0, 1, 1));
+    assert!(
+        svc.errors()
+            .contains("(group net, layer 0 vm_range, shader vm_range)"),
+        "{}",
+        svc.errors()
+    );
+    let g = single(
+        "vm_range",
+        vec![("i", iv(&[2])), ("j", iv(&[3])), ("k", iv(&[0]))],
+    );
+    let (_, svc) = shade(&g, &grid(0, 0, 1, 1));
+    // m[2][1] = 10, m[1][3] = 8, m[2][0] = 9, c[0] = 1, w[3][2] is flat 14; scoped[2]
+    // clamps to scoped[1] (the only error).
+    assert_eq!(svc.out(), "10 8 9 1 30\n0 0 0 0 0 0 0 0 0 0 0 0 0 0 9 0\n");
+    assert_eq!(
+        svc.errors().matches("ERROR: ").count(),
+        1,
+        "{}",
+        svc.errors()
+    );
 }
 
 #[test]

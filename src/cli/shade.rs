@@ -239,7 +239,7 @@ pub fn run(a: &Args) -> u8 {
             c.dst_param
         );
     }
-    let group =
+    let mut group =
         match ShaderGroup::build(&spec.layers, &spec.connections, ClosureRegistry::standard()) {
             Ok(g) => g,
             Err(e) => {
@@ -247,6 +247,7 @@ pub fn run(a: &Args) -> u8 {
                 return exit::ERRORS;
             }
         };
+    group.set_name(opts.groupname.as_str());
     for w in group.warnings() {
         crate::errln!("WARNING: {w}");
     }

@@ -145,6 +145,9 @@ pub struct ShaderGroup {
     /// The ids of the built-in space names among `strings`.
     pub(crate) spaces: super::exec_geom::SpaceIds,
     warnings: Vec<String>,
+    /// The group's name in run-time messages (OSL's `ShaderGroupBegin` name); empty
+    /// when unnamed.
+    name: String,
 }
 
 impl ShaderGroup {
@@ -195,6 +198,16 @@ impl ShaderGroup {
 
     pub fn layer_index(&self, name: &str) -> Option<usize> {
         self.layers.iter().position(|l| l.name == name)
+    }
+
+    /// The name run-time messages give the group (`<unnamed group>` when empty).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Names the group, as OSL's `ShaderGroupBegin(name)`.
+    pub fn set_name(&mut self, name: impl Into<String>) {
+        self.name = name.into();
     }
 
     /// Load-time warnings (unknown closures, ignored options, unknown parameters), each once.
@@ -592,6 +605,7 @@ impl<'a> Builder<'a> {
             eager,
             registry: self.registry,
             warnings,
+            name: String::new(),
         })
     }
 }

@@ -67,43 +67,71 @@ impl Lowerer<'_> {
                     self.arity(pc, 4)?;
                     (a[0], a[1], a[2], a[3])
                 };
-                let four = self.const_i(4);
-                let idx = self.tmp_i(1);
-                let (rs, cs) = (self.slot(r), self.slot(c));
-                self.emit(Inst::IBinary {
-                    f: IOp::Mul,
-                    dst: idx,
-                    a: rs.off,
-                    b: four,
-                });
-                self.emit(Inst::IBinary {
-                    f: IOp::Add,
-                    dst: idx,
-                    a: idx,
-                    b: cs.off,
-                });
+                // OSL checks the row, then the column, each against 0..4 and clamped.
                 let (ms, vs) = (self.slot(m), self.slot(v));
+                let known = self.known_index(r, 4).zip(self.known_index(c, 4));
+                let (src, len, idx) = match known {
+                    Some((kr, kc)) => (ms.f().comp(kr * 4 + kc), 1, None),
+                    None => {
+                        let idx = self.tmp_i(1);
+                        let col = self.tmp_i(1);
+                        let (rs, cs) = (self.slot(r), self.slot(c));
+                        self.emit(Inst::CheckIndex {
+                            dst: idx,
+                            idx: rs.off,
+                            len: 4,
+                            op,
+                        });
+                        let op = self.origin(pc); // the column reports on its own
+                        self.emit(Inst::CheckIndex {
+                            dst: col,
+                            idx: cs.off,
+                            len: 4,
+                            op,
+                        });
+                        let four = self.const_i(4);
+                        self.emit(Inst::IBinary {
+                            f: IOp::Mul,
+                            dst: idx,
+                            a: idx,
+                            b: four,
+                        });
+                        self.emit(Inst::IBinary {
+                            f: IOp::Add,
+                            dst: idx,
+                            a: idx,
+                            b: col,
+                        });
+                        (ms.f(), 16, Some(idx))
+                    }
+                };
                 if ins.opcode == Mxcompref {
                     let dst = self.as_float_dst(pc, vs)?;
-                    self.emit(Inst::GetF {
-                        dst,
-                        src: ms.f(),
-                        comps: 1,
-                        len: 16,
-                        idx,
-                        op,
-                    });
+                    match idx {
+                        None => self.emit(Inst::CopyF { dst, src }),
+                        Some(idx) => self.emit(Inst::GetF {
+                            dst,
+                            src,
+                            comps: 1,
+                            len,
+                            idx,
+                            op,
+                        }),
+                    }
                     self.finish_float_dst(vs, dst);
                 } else {
-                    let src = self.fl(pc, vs)?;
-                    self.emit(Inst::SetF {
-                        dst: ms.f(),
-                        src,
-                        comps: 1,
-                        len: 16,
-                        idx,
-                        op,
-                    });
+                    let val = self.fl(pc, vs)?;
+                    match idx {
+                        None => self.emit(Inst::CopyF { dst: src, src: val }),
+                        Some(idx) => self.emit(Inst::SetF {
+                            dst: src,
+                            src: val,
+                            comps: 1,
+                            len,
+                            idx,
+                            op,
+                        }),
+                    }
                 }
                 Ok(())
             }

@@ -33,6 +33,7 @@ macro_rules! simple_insts {
         Inst::CmpS { .. }
             | Inst::CopyC { .. }
             | Inst::NullC { .. }
+            | Inst::CheckIndex { .. }
             | Inst::GetF { .. }
             | Inst::SetF { .. }
             | Inst::Get(_)
@@ -328,6 +329,10 @@ impl ShadingContext {
                 let d = *dst as usize;
                 r.c[d..d + *n as usize].fill(ClosureRef::NULL);
             }
+            Inst::CheckIndex { dst, idx, len, op } => {
+                let k = self.index(g, svc, *idx, *len, *op);
+                self.regs.i[*dst as usize] = k as i32;
+            }
             Inst::GetF {
                 dst,
                 src,
@@ -392,19 +397,7 @@ impl ShadingContext {
             return i as u32;
         }
         if self.reported.insert(op) {
-            let o = &g.origins[op as usize];
-            let layer = &g.layers[o.layer as usize];
-            let ins = &layer.shader.code[o.pc as usize];
-            svc.message(
-                MessageKind::Error,
-                &format!(
-                    "Index [{i}] out of range [0..{}]: {} (layer \"{}\", shader {})",
-                    len.saturating_sub(1),
-                    ins.source,
-                    layer.name,
-                    layer.shader.name
-                ),
-            );
+            svc.message(MessageKind::Error, &range_error(g, op, i, len));
         }
         if i < 0 { 0 } else { len.saturating_sub(1) }
     }
@@ -516,6 +509,54 @@ pub(crate) fn copy_f(f: &mut [f32], dst: F, src: F) {
             let v = getd(f, src, k);
             putd(f, dst, k, v);
         }
+    }
+}
+
+/// OSL's `osl_range_check` message for index `i` of op `op` outside `0..len`:
+/// `Index [5] out of range array[0..4]: test.osl:15 (group <unnamed group>, layer 0
+/// <unnamed layer>, shader test)`, naming the indexed symbol as the source does.
+fn range_error(g: &ShaderGroup, op: u32, i: i32, len: u32) -> String {
+    use crate::oso::Opcode;
+    let o = &g.origins[op as usize];
+    let layer = &g.layers[o.layer as usize];
+    let ins = &layer.shader.code[o.pc as usize];
+    // The indexed operand: the source of a read, the destination of a write.
+    let arg = match ins.opcode {
+        Opcode::Aref | Opcode::Compref | Opcode::Mxcompref => 1,
+        _ => 0,
+    };
+    let sym = ins
+        .args
+        .get(arg)
+        .map(|a| unmangled(&layer.shader.symbols[a.index()].name))
+        .unwrap_or_default();
+    let or = |s: &str, unnamed: &'static str| -> String {
+        if s.is_empty() {
+            unnamed.into()
+        } else {
+            s.into()
+        }
+    };
+    format!(
+        "Index [{i}] out of range {sym}[0..{}]: {} (group {}, layer {} {}, shader {})",
+        len.saturating_sub(1),
+        ins.source,
+        or(g.name(), "<unnamed group>"),
+        o.layer,
+        or(&layer.name, "<unnamed layer>"),
+        layer.shader.name
+    )
+}
+
+/// A symbol's name without oslc's scope prefix (`___325_i` → `i`), as OSL's
+/// `Symbol::unmangled`.
+fn unmangled(name: &str) -> &str {
+    match name.strip_prefix("___") {
+        Some(rest) => {
+            let rest = rest.trim_start_matches(|c: char| c.is_ascii_digit());
+            rest.strip_prefix('_').unwrap_or(rest)
+        }
+        None => name,
     }
 }
 

@@ -455,6 +455,14 @@ pub enum Inst {
         n: u32,
     },
 
+    /// `dst = idx` clamped into `0..len`, reported (once per `op`) when out of range: a
+    /// matrix's row or column (`mxcompref`, `mxcompassign`).
+    CheckIndex {
+        dst: u32,
+        idx: u32,
+        len: u32,
+        op: u32,
+    },
     /// `dst = src[idx]` over elements of `comps` values (`compref`, `aref`, `mxcompref`).
     GetF {
         dst: F,
