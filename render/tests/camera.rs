@@ -286,7 +286,7 @@ fn projection_and_clipping_decoding() {
             .0,
         Projection::Orthographic
     );
-    assert_eq!(Projection::decode("fisheyecamera", Some(10.0)), None);
+    assert_eq!(Projection::decode("nocamera", Some(10.0)), None);
     for bad in [0.0, -5.0, 180.0, 1000.0, f64::NAN, f64::INFINITY] {
         let (p, w) = Projection::decode("perspectivecamera", Some(bad)).unwrap();
         assert_eq!(

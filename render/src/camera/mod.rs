@@ -6,6 +6,7 @@
 
 mod bucket;
 mod clipping;
+mod lens;
 mod projection;
 mod ray;
 mod raygen;
@@ -15,7 +16,14 @@ mod warning;
 
 pub use bucket::{BucketOrder, DEFAULT_BUCKET_SIZE, MAX_BUCKET_SIZE, MIN_BUCKET_SIZE, buckets};
 pub use clipping::ClippingRange;
-pub use projection::{DEFAULT_FOV_DEGREES, Projection};
+pub use lens::{
+    Aperture, DEFAULT_APERTURE_SIDES, DepthOfField, DepthOfFieldParams, MIN_APERTURE_SIDES,
+    lens_sample,
+};
+pub use projection::{
+    DEFAULT_CYLINDRICAL_FOV_DEGREES, DEFAULT_CYLINDRICAL_HFOV_DEGREES, DEFAULT_FISHEYE_FOV_DEGREES,
+    DEFAULT_FOV_DEGREES, FisheyeMapping, Projection, ProjectionParams,
+};
 pub use ray::{CameraRay, Differential};
 pub use raygen::{Camera, CameraError};
 pub use rect::PixelRect;

@@ -30,4 +30,28 @@ impl CameraRay {
     pub fn at(&self, t: f64) -> DVec3 {
         self.origin + t * self.direction
     }
+
+    /// A ray that sees nothing (a pixel outside a fisheye's image circle): an empty
+    /// `tmin..tmax`, so no query hits anything, and [`CameraRay::is_cancelled`] tells
+    /// the renderer to shade nothing either (no environment behind it: alpha 0, black).
+    pub fn cancelled(origin: DVec3, direction: DVec3) -> CameraRay {
+        let none = Differential {
+            origin: DVec3::ZERO,
+            direction: DVec3::ZERO,
+        };
+        CameraRay {
+            origin,
+            direction,
+            tmin: 0.0,
+            tmax: 0.0,
+            dx: none,
+            dy: none,
+        }
+    }
+
+    /// Whether the ray sees nothing: its `tmin..tmax` is empty (no real camera ray's is:
+    /// clipping ranges have near < far).
+    pub fn is_cancelled(&self) -> bool {
+        self.tmin >= self.tmax || self.tmin.is_nan() || self.tmax.is_nan()
+    }
 }

@@ -763,13 +763,12 @@ impl Renderer {
         out
     }
 
-    /// The camera ray through `raster`, with differentials when a layer is path traced.
-    fn camera_ray(view: &ViewSampling<'_>, raster: glam::DVec2) -> CameraRay {
-        if view.traced {
-            view.camera.generate_ray(raster)
-        } else {
-            view.camera.generate_ray_undifferentiated(raster)
-        }
+    /// The camera ray of sample `id` through `raster`, with differentials when a layer
+    /// is path traced; its lens position (depth of field) is the sample's own.
+    fn camera_ray(view: &ViewSampling<'_>, raster: glam::DVec2, id: SampleId) -> CameraRay {
+        let lens = crate::camera::lens_sample(id.x, id.y, id.index, id.seed);
+        view.camera
+            .generate_ray_with_lens(raster, lens, view.traced)
     }
 
     /// Traces the camera ray through `raster` and hands each layer's values to `put`
@@ -778,11 +777,12 @@ impl Renderer {
         &self,
         view: &ViewSampling<'_>,
         raster: glam::DVec2,
+        id: SampleId,
         shading: Option<SampleShading<'_, '_>>,
         values: &mut Vec<f32>,
         put: impl FnMut(usize, &[f32]),
     ) {
-        let cr = Self::camera_ray(view, raster);
+        let cr = Self::camera_ray(view, raster, id);
         let hit = if view.first_hit {
             (self.scene).intersect_masked(&scene_ray(&cr), nodal_shadevm::vm::ray::CAMERA)
         } else {
@@ -807,7 +807,7 @@ impl Renderer {
         mut put: impl FnMut(glam::DVec2, usize, &[f32]),
     ) {
         scratch.cameras.clear();
-        (scratch.cameras).extend(samples.iter().map(|s| Self::camera_ray(view, s.0)));
+        (scratch.cameras).extend(samples.iter().map(|s| Self::camera_ray(view, s.0, s.1)));
         scratch.hits.clear();
         scratch.hits.resize(samples.len(), None);
         if view.first_hit {
@@ -865,7 +865,9 @@ impl Renderer {
         let mut scene = None;
         if let Some((sc, t, id, lost)) = shading {
             scene = Some(sc);
-            if traced {
+            // A cancelled ray (outside a fisheye's circle) sees nothing, not even
+            // the environment.
+            if traced && !cr.is_cancelled() {
                 let mut rng = crate::trace::rng::Rng::for_sample(id.x, id.y, id.index, id.seed);
                 let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, cr, full, &mut rng);
                 if r.discarded {
@@ -1142,7 +1144,7 @@ impl Renderer {
                             let sh = shading
                                 .as_ref()
                                 .map(|sc| (sc, &mut tt, id, frame.discarded));
-                            self.sample(&sampling, raster, sh, &mut values, |li, v| {
+                            self.sample(&sampling, raster, id, sh, &mut values, |li, v| {
                                 let ch = v.len();
                                 for y in by.max(rect.y0)..(by + d).min(rect.y1) {
                                     for x in bx.max(rect.x0)..(bx + d).min(rect.x1) {

@@ -1,8 +1,10 @@
 //! One view of a frame: a camera path seen through one screen, its output layers, and the
 //! drivers they feed. Broken chains are reported and skipped, never rendered half-way.
 
-use super::params::{f64s, layer_params, screen_params, string};
-use crate::camera::{Camera, ClippingRange, Projection, Screen};
+use super::params::{f64_1, f64s, i32_1, layer_params, screen_params, string};
+use crate::camera::{
+    Camera, ClippingRange, DepthOfField, DepthOfFieldParams, Projection, ProjectionParams, Screen,
+};
 use crate::output::callback::{self, FinishCallback, OpenCallback, PixelType, WriteCallback};
 use crate::output::{
     CallbackDriver, DriverError, ImageDesc, OutputDriver, OutputLayer, create_driver, image_desc,
@@ -99,17 +101,36 @@ pub fn setup(
         warn(format!("screen \"{}\": {w}", view.screen.handle));
     }
     let cam = &view.camera.attributes;
-    let (projection, w) = Projection::decode(
-        &view.camera_type.name(),
-        f64s(cam, "fov").and_then(|v| v.first().copied()),
-    )
-    .ok_or_else(|| {
-        format!(
-            "{name}: {} cameras are not supported yet",
-            view.camera_type.name()
-        )
-    })?;
-    if let Some(w) = w {
+    let params = ProjectionParams {
+        fov: f64_1(cam, "fov"),
+        mapping: string(cam, "mapping"),
+        horizontalfov: f64_1(cam, "horizontalfov"),
+        eyeoffset: f64_1(cam, "eyeoffset"),
+    };
+    let (projection, ws) = Projection::decode_params(&view.camera_type.name(), &params)
+        .ok_or_else(|| {
+            format!(
+                "{name}: {} cameras are not supported yet",
+                view.camera_type.name()
+            )
+        })?;
+    for w in ws {
+        warn(format!("camera \"{}\": {w}", view.camera.handle));
+    }
+    let (dof, ws) = if matches!(projection, Projection::Perspective { .. }) {
+        DepthOfField::decode(&DepthOfFieldParams {
+            enable: i32_1(cam, "depthoffield.enable"),
+            fstop: f64_1(cam, "depthoffield.fstop"),
+            focallength: f64_1(cam, "depthoffield.focallength"),
+            focaldistance: f64_1(cam, "depthoffield.focaldistance"),
+            aperture_enable: i32_1(cam, "depthoffield.aperture.enable"),
+            aperture_sides: i32_1(cam, "depthoffield.aperture.sides"),
+            aperture_angle: f64_1(cam, "depthoffield.aperture.angle"),
+        })
+    } else {
+        (None, Vec::new())
+    };
+    for w in ws {
         warn(format!("camera \"{}\": {w}", view.camera.handle));
     }
     let clip = f64s(cam, "clippingrange")
@@ -123,7 +144,8 @@ pub fn setup(
         .filter(|v| v.len() >= 2)
         .map_or(0.0, |v| 0.5 * (v[0] + v[1]));
     let camera = Camera::new(projection, clipping, view.world.at(shutter), screen.clone())
-        .map_err(|e| format!("{name}: {e}"))?;
+        .map_err(|e| format!("{name}: {e}"))?
+        .with_depth_of_field(dof);
     let mut layers = Vec::new();
     let mut lightsets = Vec::new();
     let mut drivers: Vec<(String, Box<dyn OutputDriver>, Vec<usize>)> = Vec::new();
