@@ -130,8 +130,10 @@ fn transforms_follow_osl_conventions() {
     ]
     .concat();
     close(&floats(&ctx, &g, 0, "mout"), &mats, 1e-5);
-    // getmatrix of an unknown space fails (0).
+    // getmatrix of an unknown space fails (0) and says so, as OSL's
+    // osl_get_from_to_matrix does (transform() and matrix() report the same way).
     assert_eq!(ints(&ctx, &g, 0, "iout"), [1, 2]);
+    assert_eq!(svc.errors(), "ERROR: Unknown transformation \"nospace\"");
     // det(xf) = 2·3·4; xf[3][1] = 6; |(3, 4, 0)| = 5; det(shader · 2I₃) = 1·8.
     close(&floats(&ctx, &g, 0, "fout"), &[24.0, 6.0, 5.0, 8.0], 1e-5);
     assert_eq!(

@@ -176,7 +176,9 @@ impl ShadingContext {
                 to,
             } => {
                 let (a, b) = (self.regs.s[*from as usize], self.regs.s[*to as usize]);
-                let m = self.space_matrix_quiet(g, sg, svc, a, Some(b));
+                // OSL's osl_get_from_to_matrix reports an unknown space as transform()
+                // and matrix() do, and returns 0 with the identity.
+                let m = self.space_matrix(g, sg, svc, a, Some(b));
                 self.regs.i[*result as usize] = m.is_some() as i32;
                 put_m(&mut self.regs.f, *dst, m.unwrap_or(Mat4::IDENTITY));
             }
