@@ -130,9 +130,59 @@ fn param_type_inference() {
         "i=3 f=2.5 s=hello c=0 0 0 p=1 2 3 fa=0 0 0 0 ia=0 0 sa= \n\
          m=1 0 0 0 0 2 0 0 0 0 3 0 0 0 0 1\n\n"
     );
-    // An int given to a float parameter is promoted; "3x" is a string, "1 2 3" too.
-    let out = ok(&["--param", "f", "7", "--param", "s", "1 2 3", "params"]);
+    // "1 2 3" is a string (spaces, not commas); a whole-string float is a float.
+    let out = ok(&["--param", "f", "7.0", "--param", "s", "1 2 3", "params"]);
     assert!(out.starts_with("i=0 f=7 s=1 2 3 "), "{out}");
+    // One float for a triple fills it (compatible_param's one exception).
+    let out = ok(&["--param", "c", "0.5", "params"]);
+    assert!(out.contains(" c=0.5 0.5 0.5 "), "{out}");
+}
+
+#[test]
+fn params_of_the_wrong_type_keep_their_defaults() {
+    // testshade reads "7" as an int, and OSL's ShaderInstance::parameters does not bind an
+    // int to a float (nor a vector to a float, a float to a matrix, a string to an int, a
+    // float[2] to a float[4]): each is a warning, the default stays, shading goes on. So
+    // does a parameter the shader does not have.
+    let o = shade(&[
+        "--param",
+        "f",
+        "7",
+        "--param",
+        "i",
+        "x",
+        "--param",
+        "m",
+        "2.0",
+        "--param",
+        "f",
+        "1,2,3",
+        "--param:type=float[2]",
+        "fa",
+        "1,2",
+        "--param",
+        "nosuch",
+        "1",
+        "--param",
+        "s",
+        "kept",
+        "params",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(
+        stdout(&o),
+        "i=0 f=0 s=kept c=0 0 0 p=0 0 0 fa=0 0 0 0 ia=0 0 sa= \n\
+         m=0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n\n"
+    );
+    assert_eq!(
+        stderr(&o),
+        "WARNING: attempting to set parameter with wrong type: f (expected 'float', received 'int')\n\
+         WARNING: attempting to set parameter with wrong type: i (expected 'int', received 'string')\n\
+         WARNING: attempting to set parameter with wrong type: m (expected 'matrix', received 'float')\n\
+         WARNING: attempting to set parameter with wrong type: f (expected 'float', received 'vector')\n\
+         WARNING: attempting to set parameter with wrong type: fa (expected 'float[4]', received 'float[2]')\n\
+         WARNING: attempting to set nonexistent parameter: nosuch\n"
+    );
 }
 
 #[test]
@@ -240,7 +290,7 @@ fn connections_to_components() {
         "1",
         "--param",
         "scale",
-        "3",
+        "3.0", // a float: testshade does not bind an int to a float parameter
         "--layer",
         "up",
         "upstream",

@@ -121,7 +121,17 @@ fn declare_group(setup: &[Setup]) -> Result<GroupSpec, SetupError> {
     let mut layername = String::new();
     let mut declare = |shader: &str, name: String, pending: &mut Vec<param::Param>| {
         let shader = load_shader(shader).map_err(SetupError::Load)?;
-        let values = pending.drain(..).map(|p| (p.name, p.value)).collect();
+        let values = pending
+            .drain(..)
+            .filter(|p| match param::check_param(&shader, p) {
+                Ok(set) => set,
+                Err(warning) => {
+                    crate::errln!("WARNING: {warning}");
+                    false
+                }
+            })
+            .map(|p| (p.name, p.value))
+            .collect();
         layers.push(LayerSpec {
             name,
             shader,

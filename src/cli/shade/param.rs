@@ -4,7 +4,7 @@
 //! float or int type that the value does not spell, the components are read one by one
 //! (separated by optional commas; missing ones are 0), so `type=color "1 2 3"` works.
 
-use nodal_shadevm::oso::BaseType;
+use nodal_shadevm::oso::{ArrayLen, BaseType, OsoFile, TypeDesc};
 use nodal_shadevm::vm::ParamValue;
 
 /// A parsed `--param`/`--userdata` value.
@@ -157,6 +157,52 @@ fn whole_float(s: &str) -> Option<f32> {
         Some((v, "")) => Some(v),
         _ => None,
     }
+}
+
+/// What OSL's `ShaderInstance::parameters` does with an instance value for `shader`:
+/// `Ok(true)` to set it, `Ok(false)` to skip it silently (a struct placeholder), or the
+/// warning it prints when it skips it (the parameter keeps its default; shading goes on).
+/// A value must have the parameter's type (`compatible_param`: equivalent types, all
+/// triples alike, an unsized array taking any length), or be one float for a triple; an
+/// int is not promoted to a float.
+pub fn check_param(shader: &OsoFile, p: &Param) -> Result<bool, String> {
+    let sym = shader
+        .find(&p.name)
+        .map(|id| shader.symbol(id))
+        .filter(|s| s.is_param())
+        .ok_or_else(|| format!("attempting to set nonexistent parameter: {}", p.name))?;
+    if sym.ty.closure {
+        return Err(format!("skipping assignment of closure: {}", sym.name));
+    }
+    if sym.ty.base == BaseType::Struct {
+        return Ok(false);
+    }
+    // OIIO's basetype and aggregate: every triple is FLOAT×3.
+    let kind = |b: BaseType| match b {
+        BaseType::Int => (0, 1),
+        BaseType::String => (2, 1),
+        BaseType::Matrix => (1, 16),
+        b => (1, components(b)),
+    };
+    let array_ok = match (sym.ty.arraylen, p.array) {
+        (None, None) => true,
+        (Some(ArrayLen::Fixed(n)), Some(m)) => n as usize == m,
+        (Some(ArrayLen::Unsized), Some(_)) => true,
+        _ => false,
+    };
+    let float_for_triple = sym.ty.arraylen.is_none()
+        && components(sym.ty.base) == 3
+        && p.base == BaseType::Float
+        && p.array.is_none();
+    if (kind(sym.ty.base) == kind(p.base) && array_ok) || float_for_triple {
+        return Ok(true);
+    }
+    let mut received = TypeDesc::simple(p.base);
+    received.arraylen = p.array.map(|n| ArrayLen::Fixed(n as u32));
+    Err(format!(
+        "attempting to set parameter with wrong type: {} (expected '{}', received '{}')",
+        sym.name, sym.ty, received
+    ))
 }
 
 /// Parses `--param[:modifiers] NAME VALUE`; `modifiers` is what followed the option name
