@@ -756,3 +756,70 @@ fn closed_stdout_ends_quietly() {
     );
     assert_eq!((line.as_str(), code, err.as_str()), ("\n", Some(0), ""));
 }
+
+#[test]
+fn whole_structs_connect_field_by_field() {
+    // OSL's struct-layers: a struct parameter connected to another of an equivalent struct
+    // (the same field types in order, whatever the names) connects each field, nested
+    // structs and array fields included.
+    let out = ok(&[
+        "-g",
+        "1",
+        "1",
+        "--layer",
+        "up",
+        "struct_up",
+        "--layer",
+        "down",
+        "struct_down",
+        "--connect",
+        "up",
+        "o",
+        "down",
+        "x",
+        "--connect",
+        "up",
+        "o",
+        "down",
+        "y",
+        "--connect",
+        "up",
+        "o.c",
+        "down",
+        "z",
+        "--connect",
+        "up",
+        "r",
+        "down",
+        "r",
+    ]);
+    // u = 0.5 at the one point: o.c.s = 10.5, o.f = {7, 80}; r.Copac = 0.25; the closure
+    // printed as describe.rs does (stdosl.h's diffuse has label keywords).
+    assert_eq!(
+        out,
+        "Connect up.o to down.x\nConnect up.o to down.y\nConnect up.o.c to down.z\n\
+         Connect up.r to down.r\n\
+         x 10.5 2 3 4 5 6 7 80\ny 10.5 2 3 4 5 6 7 80\nz 10.5 2\n\
+         r (0.5, 0.5, 0.5) * diffuse ((0, 0, 1), \"label\", \"\") 0.25 0.25 0.25\n\n"
+    );
+    // A struct of other field types does not connect.
+    let o = shade(&[
+        "--layer",
+        "up",
+        "struct_up",
+        "--layer",
+        "down",
+        "struct_down",
+        "--connect",
+        "up",
+        "o",
+        "down",
+        "z",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("cannot connect up.o to down.z: the struct types do not match"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -242,6 +242,69 @@ fn split_index(param: &str) -> (&str, Option<u32>) {
     (param, None)
 }
 
+/// A connection, or — between two struct parameters — one per field, as OSL's
+/// `ConnectShaders` does when the structs are equivalent (the same field types in order,
+/// whatever their names; nested structs field by field; arrays of the same length).
+fn expand_struct(
+    specs: &[LayerSpec],
+    (s, sp): (u32, &str),
+    (d, dp): (u32, &str),
+    out: &mut Vec<(u32, String, u32, String)>,
+) -> Result<(), GroupError> {
+    let find = |l: u32, name: &str| {
+        let f = &specs[l as usize].shader;
+        f.find(name).map(|id| f.symbol(id))
+    };
+    let (Some(src), Some(dst)) = (find(s, sp), find(d, dp)) else {
+        out.push((s, sp.to_string(), d, dp.to_string()));
+        return Ok(());
+    };
+    let is_struct = |sym: &Symbol| sym.ty.base == BaseType::Struct && !sym.ty.closure;
+    if !is_struct(src) && !is_struct(dst) {
+        out.push((s, sp.to_string(), d, dp.to_string()));
+        return Ok(());
+    }
+    let mismatch = || {
+        GroupError::new(format!(
+            "cannot connect {}.{sp} to {}.{dp}: the struct types do not match",
+            specs[s as usize].name, specs[d as usize].name
+        ))
+    };
+    let (Some(sl), Some(dl)) = (&src.layout, &dst.layout) else {
+        return Err(mismatch());
+    };
+    if !is_struct(src)
+        || !is_struct(dst)
+        || sl.fields.len() != dl.fields.len()
+        || src.ty.arraylen != dst.ty.arraylen
+    {
+        return Err(mismatch());
+    }
+    for (sf, df) in sl.fields.iter().zip(&dl.fields) {
+        let (sname, dname) = (format!("{sp}.{sf}"), format!("{dp}.{df}"));
+        let (Some(a), Some(b)) = (find(s, &sname), find(d, &dname)) else {
+            return Err(mismatch());
+        };
+        if !is_struct(a) && !is_struct(b) && !equivalent(&a.ty, &b.ty) {
+            return Err(mismatch());
+        }
+        expand_struct(specs, (s, &sname), (d, &dname), out)?;
+    }
+    Ok(())
+}
+
+/// OIIO's `equivalent` of two simple types: the same base kind (all triples alike), the
+/// same array length; closures only with closures.
+fn equivalent(a: &crate::oso::TypeDesc, b: &crate::oso::TypeDesc) -> bool {
+    let kind = |t: &crate::oso::TypeDesc| match t.base {
+        BaseType::Int => (0, 1),
+        BaseType::String => (2, 1),
+        BaseType::Struct => (3, 0),
+        b => (1, b.components()),
+    };
+    a.closure == b.closure && (a.closure || kind(a) == kind(b)) && a.arraylen == b.arraylen
+}
+
 fn class_of(sym: &Symbol) -> Class {
     if sym.ty.closure {
         Class::Closure
@@ -285,7 +348,7 @@ impl<'a> Builder<'a> {
                     c.src_layer, c.src_param, c.dst_layer, c.dst_param
                 )));
             }
-            conns.push((s, c.src_param.clone(), d, c.dst_param.clone()));
+            expand_struct(specs, (s, &c.src_param), (d, &c.dst_param), &mut conns)?;
         }
         Ok(Builder {
             specs,
