@@ -561,12 +561,10 @@ impl Renderer {
         let mut table = Vec::with_capacity(self.instances.len());
         for (i, info) in self.instances.iter().enumerate() {
             table.push(info.as_ref().map(|info| {
-                let attrs = &snap.instances[i].attributes;
-                let m = material(nodal_engine::networks::slot_shader(attrs, "surfaceshader"));
                 super::shading::shade_instance(
                     (&info.prepared, info.transform, info.normal),
                     &snap.instances[i],
-                    m,
+                    &material,
                 )
             }));
         }

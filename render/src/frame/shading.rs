@@ -9,12 +9,12 @@ use nodal_engine::networks::slot_shader;
 use nodal_engine::resolve::effective;
 use nodal_engine::snapshot::RenderSnapshot;
 use nodal_nsi::Values;
-use nodal_shadevm::vm::ray;
+use nodal_shadevm::vm::{ShaderGroup, ray};
 
 use super::builtin::Builtin;
 use crate::output::{OutputLayer, VariableSource};
 use crate::trace::lights::may_emit;
-use crate::trace::{EnvLight, ShadeInstance};
+use crate::trace::{EnvLight, FaceParts, Part, ShadeInstance};
 
 /// What an output layer shows.
 #[derive(Clone, Debug, PartialEq)]
@@ -144,8 +144,12 @@ fn uses_surfacearea(group: &nodal_shadevm::vm::ShaderGroup) -> bool {
     })
 }
 
-/// World-space surface area of a mesh under `m`.
-pub fn world_area(p: &super::geometry::Prepared, m: glam::DMat4) -> f32 {
+/// World-space surface area of the triangles of a mesh under `m` that `keep` keeps.
+pub fn world_area(
+    p: &super::geometry::Prepared,
+    m: glam::DMat4,
+    keep: impl Fn(usize) -> bool,
+) -> f32 {
     let at = |i: u32| {
         let k = i as usize * 3;
         m.transform_point3(DVec3::new(
@@ -155,24 +159,64 @@ pub fn world_area(p: &super::geometry::Prepared, m: glam::DMat4) -> f32 {
         ))
     };
     let mut a = 0.0;
-    for t in &p.mesh.triangles {
+    for (_, t) in p
+        .mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| keep(*i))
+    {
         let (x, y, z) = (at(t[0]), at(t[1]), at(t[2]));
         a += 0.5 * (y - x).cross(z - x).length();
     }
     a as f32
 }
 
-/// Builds the path tracer's instance table.
+/// Whether an object with `attrs` and `material` emits: `regularemission 0` turns its
+/// (non-quantized) emission off.
+fn emits(attrs: &nodal_engine::resolve::ResolvedSet, material: &ShaderGroup) -> bool {
+    let regular =
+        effective(attrs, "regularemission", &[]).is_none_or(|w| super::renderer::truthy(&w.value));
+    regular && may_emit(material)
+}
+
+/// Builds the path tracer's instance table; `material` gives the network of a
+/// `surfaceshader` slot (the default material for none).
 pub fn shade_instance(
     info: (&Arc<super::geometry::Prepared>, glam::DMat4, glam::DMat3),
     record: &nodal_engine::snapshot::InstanceRecord,
-    material: Arc<nodal_shadevm::vm::ShaderGroup>,
+    material: &dyn Fn(Option<u64>) -> Arc<ShaderGroup>,
 ) -> ShadeInstance {
     let attrs = &record.attributes;
-    // `regularemission 0` turns an object's (non-quantized) emission off.
-    let regular =
-        effective(attrs, "regularemission", &[]).is_none_or(|w| super::renderer::truthy(&w.value));
-    let emissive = regular && may_emit(&material);
+    let of = |a: &nodal_engine::resolve::ResolvedSet| material(slot_shader(a, "surfaceshader"));
+    let material = of(attrs);
+    let emissive = emits(attrs, &material);
+    let mesh = &info.0.mesh;
+    let parts = FaceParts::new(
+        &mesh.faces,
+        mesh.face_count,
+        record.facesets.iter().map(|f| {
+            let m = of(&f.attributes);
+            let part = Part {
+                emissive: emits(&f.attributes, &m),
+                material: m,
+                attributes: f.attributes.clone(),
+                area: 1.0,
+            };
+            (f.faces.clone(), part)
+        }),
+    )
+    .map(|mut fp| {
+        // A faceset's `surfacearea()` is the area of its faces: an emitter's power spreads
+        // over them.
+        let FaceParts { of_triangle, parts } = &mut fp;
+        for (k, part) in parts.iter_mut().enumerate() {
+            if uses_surfacearea(&part.material) {
+                part.area = world_area(info.0, info.1, |t| usize::from(of_triangle[t]) == k + 1);
+            }
+        }
+        Arc::new(fp)
+    });
     let material_ref = material.clone();
     ShadeInstance {
         prepared: info.0.clone(),
@@ -184,11 +228,12 @@ pub fn shade_instance(
         matte: flag(attrs, "matte"),
         // O(triangles): only for materials that ask (emitters normalise power by it).
         area: if uses_surfacearea(&material_ref) {
-            world_area(info.0, info.1)
+            world_area(info.0, info.1, |_| true)
         } else {
             1.0
         },
         path: record.path.clone(),
+        parts,
     }
 }
 

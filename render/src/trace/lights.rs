@@ -156,7 +156,7 @@ impl LightSet {
         let mut weights = Vec::new();
         for (i, inst) in scene.instances.iter().enumerate() {
             let Some(inst) = inst else { continue };
-            if !inst.emissive || inst.prepared.mesh.is_empty() {
+            if !inst.any_emissive() || inst.prepared.mesh.is_empty() {
                 continue;
             }
             set.first[i] = set.triangles.len() as u32;
@@ -170,16 +170,22 @@ impl LightSet {
                 let centroid = a + (e1 + e2) / 3.0;
                 let hit =
                     crate::accel::Hit::synthetic(i as u32, t, 1.0 / 3.0, 1.0 / 3.0, centroid, n);
-                th.shade(
-                    scene,
-                    &inst.material,
-                    &hit,
-                    -n.as_vec3(),
-                    None,
-                    ray::SHADOW,
-                    true,
-                );
-                let e = lum(th.light_flat.emission).max(0.0);
+                // Every triangle of the instance has its slot (`triangle_pdf` indexes them
+                // by number); those of a faceset that does not emit weigh nothing.
+                let e = if inst.emissive_at(t) {
+                    th.shade(
+                        scene,
+                        inst.material_at(t),
+                        &hit,
+                        -n.as_vec3(),
+                        None,
+                        ray::SHADOW,
+                        true,
+                    );
+                    lum(th.light_flat.emission).max(0.0)
+                } else {
+                    0.0
+                };
                 set.triangles.push(LightTriangle {
                     instance: i as u32,
                     triangle: t,
@@ -188,19 +194,28 @@ impl LightSet {
                     e2,
                     area,
                 });
-                weights.push((area, if e.is_finite() { e } else { 0.0 }));
+                weights.push((
+                    area,
+                    if e.is_finite() { e } else { 0.0 },
+                    inst.emissive_at(t),
+                ));
             }
         }
-        let total_area: f64 = weights.iter().map(|w| w.0).sum();
+        let emitting = || weights.iter().filter(|w| w.2);
+        let total_area: f64 = emitting().map(|w| w.0).sum();
         let mean = if total_area > 0.0 {
-            weights.iter().map(|w| w.0 * f64::from(w.1)).sum::<f64>() / total_area
+            emitting().map(|w| w.0 * f64::from(w.1)).sum::<f64>() / total_area
         } else {
             0.0
         };
         let mut acc = 0.0f64;
         set.cdf.push(0.0);
-        for (area, e) in &weights {
-            acc += area * (f64::from(*e) + 0.05 * mean.max(1e-12));
+        for &(area, e, emits) in &weights {
+            // A floor under the estimate, for emission that varies over a triangle; none
+            // for the faces of a faceset that does not emit.
+            if emits {
+                acc += area * (f64::from(e) + 0.05 * mean.max(1e-12));
+            }
             set.cdf.push(acc as f32);
         }
         if acc > 0.0 && acc.is_finite() {
@@ -393,7 +408,15 @@ impl LightSet {
         }
         let inst = scene.instances[t.instance as usize].as_ref()?;
         let hit = crate::accel::Hit::synthetic(t.instance, t.triangle, a as f32, b as f32, p, ng);
-        th.shade(scene, &inst.material, &hit, wi, None, ray::SHADOW, true);
+        th.shade(
+            scene,
+            inst.material_at(hit.triangle),
+            &hit,
+            wi,
+            None,
+            ray::SHADOW,
+            true,
+        );
         let pdf =
             (f64::from(self.triangle_probability(i)) / t.area * dist * dist / cos) as f32 * select;
         Some(LightSample {

@@ -15,9 +15,11 @@
 //! - [`path`]: the path loop.
 //! - [`settings`]: `.global` depths, lengths, samples, the indirect clamp.
 //! - [`rng`]: per-sample random streams.
+//! - [`parts`]: facesets with materials of their own.
 
 pub mod envmap;
 pub mod lights;
+pub mod parts;
 pub mod path;
 pub mod rng;
 pub mod settings;
@@ -35,6 +37,7 @@ use crate::frame::geometry::Prepared;
 use crate::shading::ShaderLog;
 
 pub use lights::{EnvLight, LightSet, LightSource};
+pub use parts::{FaceParts, Part};
 pub use path::{PathResult, trace_path};
 pub use settings::TraceSettings;
 pub use shade::{PointDiffs, ThreadShading};
@@ -56,6 +59,40 @@ pub struct ShadeInstance {
     pub emissive: bool,
     /// Handles from `.root` to the geometry, for light sets.
     pub path: Arc<[nodal_nsi::NsiStr]>,
+    /// Facesets with shading of their own.
+    pub parts: Option<Arc<FaceParts>>,
+}
+
+impl ShadeInstance {
+    /// The material of `triangle`: its faceset's, else the instance's.
+    pub fn material_at(&self, triangle: u32) -> &Arc<ShaderGroup> {
+        self.part(triangle).map_or(&self.material, |p| &p.material)
+    }
+
+    /// The attributes `triangle` is shaded with (`getattribute`).
+    pub fn attributes_at(&self, triangle: u32) -> &Arc<ResolvedSet> {
+        self.part(triangle)
+            .map_or(&self.attributes, |p| &p.attributes)
+    }
+
+    /// Whether `triangle` is part of a light.
+    pub fn emissive_at(&self, triangle: u32) -> bool {
+        self.part(triangle).map_or(self.emissive, |p| p.emissive)
+    }
+
+    /// `surfacearea()` at `triangle`: its faceset's area, else the instance's.
+    pub fn area_at(&self, triangle: u32) -> f32 {
+        self.part(triangle).map_or(self.area, |p| p.area)
+    }
+
+    /// Whether any of its triangles may emit.
+    pub fn any_emissive(&self) -> bool {
+        self.emissive || self.parts.as_ref().is_some_and(|p| p.any_emissive())
+    }
+
+    fn part(&self, triangle: u32) -> Option<&Part> {
+        self.parts.as_ref()?.part(triangle)
+    }
 }
 
 /// Light groups: the distinct `lightset`s of a view's layers. Bit `g` of a light's mask says

@@ -209,9 +209,17 @@ pub fn trace_path(
             break;
         }
         let diffs = if first { camera_diffs(cr, &hit) } else { None };
-        let sp = th.shade(scene, &inst.material, &hit, dir, diffs, raytype, false);
+        let sp = th.shade(
+            scene,
+            inst.material_at(hit.triangle),
+            &hit,
+            dir,
+            diffs,
+            raytype,
+            false,
+        );
         let flat = &th.flat;
-        if inst.emissive && flat.emission != Vec3::ZERO {
+        if inst.emissive_at(hit.triangle) && flat.emission != Vec3::ZERO {
             let w = prev_pdf.map_or(1.0, |p| {
                 let pl = scene.lights.triangle_pdf(
                     hit.instance,

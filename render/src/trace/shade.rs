@@ -127,7 +127,7 @@ impl ThreadShading {
             ng = -ng;
             n = -n;
         }
-        let area = inst.map_or(1.0, |i| i.area);
+        let area = inst.map_or(1.0, |i| i.area_at(hit.triangle));
         let object2common = inst.map_or(Mat4::IDENTITY, |i| i.transform.as_mat4());
         let p = v3(hit.p_world);
         let sg = ShaderGlobals {
@@ -154,7 +154,7 @@ impl ThreadShading {
         let services = HitServices {
             prepared: inst.map(|i| &*i.prepared),
             bary,
-            attributes: inst.map(|i| &*i.attributes),
+            attributes: inst.map(|i| &**i.attributes_at(hit.triangle)),
             spaces: scene.spaces,
             textures: scene.textures,
             log: scene.log,
