@@ -374,9 +374,22 @@ fn z_is_the_camera_space_depth_of_a_facing_plane() {
             .screen("screen", "cam", res, 4, "")
             .layer("zmin", "screen", "z", "scalar", "float", "zmin", "")
             .layer("zbox", "screen", "z", "scalar", "float", "box", "")
-            .exr("out", &path, &["zmin", "zbox"]);
+            .layer("Nc", "screen", "N.camera", "vector", "float", "box", "")
+            .layer("Pc", "screen", "P.camera", "vector", "float", "box", "")
+            .exr("out", &path, &["zmin", "zbox", "Nc", "Pc"]);
         render(s.text());
         let image = Image::read(&path);
+        // The book's N.camera (and P.camera): the plane faces the camera along +Z of
+        // camera space, at camera-space z = −d, however the camera is turned.
+        for (x, y) in image.pixels() {
+            let n = ["Nc.X", "Nc.Y", "Nc.Z"].map(|c| image.at(c, x, y) as f64);
+            assert!(
+                n[0].abs() < 1e-5 && n[1].abs() < 1e-5 && (n[2] - 1.0).abs() < 1e-5,
+                "case {i}: N.camera at ({x}, {y}) is {n:?}"
+            );
+            let pz = image.at("Pc.Z", x, y) as f64;
+            assert!((pz + d).abs() <= 1e-5 * d, "case {i}: P.camera z {pz}");
+        }
         for name in ["zmin.Y", "zbox.Y"] {
             assert!(!image.channel(name).half);
             for (x, y) in image.pixels() {

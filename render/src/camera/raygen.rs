@@ -106,6 +106,19 @@ impl Camera {
         self.camera_to_world
     }
 
+    /// A world point in camera space.
+    pub fn point_to_camera(&self, world: DVec3) -> DVec3 {
+        self.world_to_camera.transform_point3(world)
+    }
+
+    /// A world normal in camera space (by the inverse transpose), unit length.
+    pub fn normal_to_camera(&self, world: DVec3) -> DVec3 {
+        self.camera_to_world
+            .transpose()
+            .transform_vector3(world)
+            .normalize_or_zero()
+    }
+
     /// The ray through raster position `raster` (pixels, y down; pixel (x, y) covers
     /// `x..x+1` × `y..y+1`, so its centre is `(x + 0.5, y + 0.5)`), through the lens's
     /// centre. A [cancelled](CameraRay::is_cancelled) ray outside a fisheye's circle.

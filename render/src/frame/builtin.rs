@@ -12,6 +12,10 @@ pub enum Builtin {
     NWorld,
     NgWorld,
     PWorld,
+    /// The same in camera space (the book's `N.camera`).
+    NCamera,
+    NgCamera,
+    PCamera,
     /// The `st` primvar (texture coordinates).
     St,
     /// The hit's barycentric (u, v) on its triangle.
@@ -29,6 +33,9 @@ impl Builtin {
             "N.world" | "N" => Builtin::NWorld,
             "Ng.world" | "Ng" => Builtin::NgWorld,
             "P.world" | "P" => Builtin::PWorld,
+            "N.camera" => Builtin::NCamera,
+            "Ng.camera" => Builtin::NgCamera,
+            "P.camera" => Builtin::PCamera,
             "st" => Builtin::St,
             "uv" => Builtin::Uv,
             "id.object" | "objectid" | "id.geometry" => Builtin::ObjectId,
@@ -42,7 +49,11 @@ impl Builtin {
     pub fn reads_instance(self) -> bool {
         matches!(
             self,
-            Builtin::NWorld | Builtin::St | Builtin::ObjectId | Builtin::InstanceId
+            Builtin::NWorld
+                | Builtin::NCamera
+                | Builtin::St
+                | Builtin::ObjectId
+                | Builtin::InstanceId
         )
     }
 
@@ -50,12 +61,20 @@ impl Builtin {
     /// Whether this built-in reads a normal of the hit (the others read its point or
     /// nothing of its surface).
     pub fn reads_normal(self) -> bool {
-        matches!(self, Builtin::NWorld | Builtin::NgWorld)
+        matches!(
+            self,
+            Builtin::NWorld | Builtin::NgWorld | Builtin::NCamera | Builtin::NgCamera
+        )
     }
 
     pub fn components(self) -> usize {
         match self {
-            Builtin::NWorld | Builtin::NgWorld | Builtin::PWorld => 3,
+            Builtin::NWorld
+            | Builtin::NgWorld
+            | Builtin::PWorld
+            | Builtin::NCamera
+            | Builtin::NgCamera
+            | Builtin::PCamera => 3,
             Builtin::St | Builtin::Uv => 2,
             _ => 1,
         }
@@ -69,6 +88,10 @@ pub struct Surface {
     pub p: DVec3,
     pub n: DVec3,
     pub ng: DVec3,
+    /// `p`, `n` and `ng` in camera space.
+    pub p_camera: DVec3,
+    pub n_camera: DVec3,
+    pub ng_camera: DVec3,
     pub st: [f32; 2],
     pub uv: [f32; 2],
     pub object_id: u32,
@@ -92,6 +115,9 @@ pub fn eval(b: Builtin, s: Option<&Surface>, out: &mut [f32]) {
         Builtin::NWorld => (v3(s.n), 3),
         Builtin::NgWorld => (v3(s.ng), 3),
         Builtin::PWorld => (v3(s.p), 3),
+        Builtin::NCamera => (v3(s.n_camera), 3),
+        Builtin::NgCamera => (v3(s.ng_camera), 3),
+        Builtin::PCamera => (v3(s.p_camera), 3),
         Builtin::St => ([s.st[0], s.st[1], 0.0], 2),
         Builtin::Uv => ([s.uv[0], s.uv[1], 0.0], 2),
         Builtin::ObjectId => ([id(s.object_id); 3], 1),
@@ -125,6 +151,9 @@ mod tests {
             p: DVec3::new(1.0, 2.0, 3.0),
             n: DVec3::Z,
             ng: DVec3::Z,
+            p_camera: DVec3::new(1.0, 2.0, -3.0),
+            n_camera: DVec3::Z,
+            ng_camera: DVec3::Z,
             st: [0.0; 2],
             uv: [0.25, 0.5],
             object_id: 0,
@@ -134,10 +163,13 @@ mod tests {
         let flat = Surface {
             n: DVec3::ZERO,
             ng: DVec3::ZERO,
+            n_camera: DVec3::ZERO,
+            ng_camera: DVec3::ZERO,
             ..base
         };
         let detailed = Surface {
             n: DVec3::X,
+            n_camera: DVec3::X,
             st: [0.5, 0.75],
             object_id: 7,
             instance_id: 9,
@@ -149,6 +181,9 @@ mod tests {
             Builtin::NWorld,
             Builtin::NgWorld,
             Builtin::PWorld,
+            Builtin::NCamera,
+            Builtin::NgCamera,
+            Builtin::PCamera,
             Builtin::St,
             Builtin::Uv,
             Builtin::ObjectId,
