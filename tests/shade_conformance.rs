@@ -101,3 +101,16 @@ fn control_flow_follows_parameters_from_the_command_line() {
     ]);
     assert_eq!(out, "noisy(2)\nflow 0 8 86 2 30 99\n\n");
 }
+
+#[test]
+fn hash_split_and_isconstant() {
+    // Hashes from a separate lookup3 (Bob Jenkins' hashword) implementation; the splits
+    // worked out from OIIO's Strutil::split (see shadevm/tests/vm_conformance.rs).
+    let (out, err, code) = shade(&["-g", "1", "1", "vm_ops"]);
+    assert_eq!((code, err.as_str()), (0, ""));
+    assert_eq!(
+        out,
+        "a x||y,z\nb a|b|c|-\nc x|,y,z|-\nd |,y,z\n\
+         1490488290 -71661746 1495541274 1265289404 1455492444\n3 3 2 0 1 / 1 0 1\n\n"
+    );
+}

@@ -232,3 +232,31 @@ fn math_builtins_and_their_safe_edge_cases() {
         format!("{line1}safe 0 -87.3365 0 -4.913 1.5708 3.14159 0\ntests 1 0 1 1 0 1 0 0 428\n")
     );
 }
+
+/// `hash()` is lookup3's `hashword` over the int's or the floats' bits (seed 0xdeadbeef +
+/// 4·words + 13), `split()` OIIO's `Strutil::split` into the array (whitespace runs without
+/// a separator; at most `maxsplit` pieces, clamped to the array, the last the rest),
+/// `isconstant()` what is known when the group is built.
+#[test]
+fn hash_split_and_isconstant() {
+    let g = single("vm_ops", vec![]);
+    let (ctx, svc) = shade(&g, &grid(0, 0, 2, 2));
+    // From a separate lookup3 implementation (Python, from Bob Jenkins' hashword):
+    // hash(7), hash(0.5), hash(0.5, 2.0), hash(point(1, 2, 3)), hash(point(1, 2, 3), 0.5).
+    let hashes = [1490488290, -71661746, 1495541274, 1265289404, 1455492444];
+    assert_eq!(ints(&ctx, &g, 0, "hashes"), hashes);
+    // "x,,y,z" into 3: x, "", "y,z"; " a  b c " on whitespace: a, b, c (q[3] untouched);
+    // maxsplit 2: x, ",y,z"; maxsplit 0: nothing; "" by ",": one empty piece.
+    assert_eq!(ints(&ctx, &g, 0, "counts"), [3, 3, 2, 0, 1]);
+    // isconstant(3.0) = 1, isconstant(u) = 0, isconstant(f * 2) with f unconnected = 1.
+    assert_eq!(ints(&ctx, &g, 0, "consts"), [1, 0, 1]);
+    assert_eq!(
+        svc.out(),
+        "a x||y,z\nb a|b|c|-\nc x|,y,z|-\nd |,y,z\n\
+         1490488290 -71661746 1495541274 1265289404 1455492444\n3 3 2 0 1 / 1 0 1\n"
+    );
+    // An instance value is hashed instead: hash(0.25) differs.
+    let g = single("vm_ops", vec![("f", fv(&[0.25]))]);
+    let (ctx, _) = shade(&g, &grid(0, 0, 2, 2));
+    assert_ne!(ints(&ctx, &g, 0, "hashes")[1], hashes[1]);
+}

@@ -124,6 +124,56 @@ impl Lowerer<'_> {
                 });
                 Ok(())
             }
+            Hash if (2..=3).contains(&a.len()) => {
+                let (d, x) = (self.slot(a[0]), self.slot(a[1]));
+                if a.len() == 2 && x.class == Class::Int {
+                    self.emit(Inst::HashI {
+                        dst: d.off,
+                        src: x.off,
+                    });
+                    return Ok(());
+                }
+                let xa = self.fl(pc, x)?;
+                let b = match a.get(2) {
+                    Some(&y) => {
+                        let ys = self.slot(y);
+                        Some(self.fl(pc, ys)?)
+                    }
+                    None => None,
+                };
+                self.emit(Inst::HashF {
+                    dst: d.off,
+                    a: xa,
+                    b,
+                });
+                Ok(())
+            }
+            Split if (3..=5).contains(&a.len()) => {
+                let r = self.slot(a[2]);
+                if r.class != Class::Str || !r.array {
+                    return Err(self.err(pc, "split needs a string array"));
+                }
+                self.emit(Inst::Split {
+                    dst: self.slot(a[0]).off,
+                    s: self.slot(a[1]).off,
+                    results: r.off,
+                    len: r.len,
+                    sep: a.get(3).map(|s| self.slot(*s).off),
+                    maxsplit: a.get(4).map(|s| self.slot(*s).off),
+                });
+                Ok(())
+            }
+            Isconstant if a.len() == 2 => {
+                // OSL answers for what its optimiser knows; here, what the build knows.
+                let known = self.is_known(a[1]);
+                let c = self.const_i(known as i32);
+                self.emit(Inst::CopyI {
+                    dst: self.slot(a[0]).off,
+                    src: c,
+                    n: 1,
+                });
+                Ok(())
+            }
             Getattribute => self.getattribute(pc, &a),
             Texture => self.texture(pc, &a),
             op => Err(self.err(pc, format!("the VM cannot run {op} with these arguments"))),

@@ -78,6 +78,9 @@ macro_rules! query_insts {
             | Inst::Stoi { .. }
             | Inst::Stof { .. }
             | Inst::Getchar { .. }
+            | Inst::HashI { .. }
+            | Inst::HashF { .. }
+            | Inst::Split { .. }
             | Inst::RayType { .. }
             | Inst::Backfacing { .. }
             | Inst::IsConnected { .. }

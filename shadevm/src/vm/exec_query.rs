@@ -106,6 +106,41 @@ impl ShadingContext {
                 };
                 self.regs.i[*dst as usize] = c as i32;
             }
+            Inst::HashI { dst, src } => {
+                self.regs.i[*dst as usize] = crate::noise::hash_int(self.regs.i[*src as usize]);
+            }
+            Inst::HashF { dst, a, b } => {
+                let f = &self.regs.f;
+                let h = match (a.n, b) {
+                    (3, None) => crate::noise::hash(get3(f, *a)),
+                    (3, Some(b)) => crate::noise::hash((get3(f, *a), get(f, *b, 0))),
+                    (_, None) => crate::noise::hash(get(f, *a, 0)),
+                    (_, Some(b)) => crate::noise::hash((get(f, *a, 0), get(f, *b, 0))),
+                };
+                self.regs.i[*dst as usize] = h;
+            }
+            Inst::Split {
+                dst,
+                s,
+                results,
+                len,
+                sep,
+                maxsplit,
+            } => {
+                let text = self.string(g, self.regs.s[*s as usize]).to_string();
+                let sep = sep.map_or(String::new(), |p| {
+                    self.string(g, self.regs.s[p as usize]).to_string()
+                });
+                let max = maxsplit.map_or(*len as i32, |m| self.regs.i[m as usize]);
+                let max = max.clamp(0, *len as i32) as usize;
+                let pieces = split(&text, &sep, max);
+                let n = pieces.len().min(max);
+                for (k, piece) in pieces.iter().take(n).enumerate() {
+                    let id = self.intern(g, piece);
+                    self.regs.s[*results as usize + k] = id;
+                }
+                self.regs.i[*dst as usize] = n as i32;
+            }
             Inst::RayType { dst, name } => {
                 let bits = ray::bits(self.string(g, self.regs.s[*name as usize]));
                 self.regs.i[*dst as usize] = (sg.raytype & bits != 0) as i32;
@@ -714,4 +749,57 @@ fn closure_arg(
         }
         (Val::C { off, .. }, _) => ClosureArg::Closure(regs.c[off as usize]),
     }
+}
+
+/// OIIO's `Strutil::splits(str, sep, maxsplit)`: at most `maxsplit` pieces (0: none
+/// split off, the whole string), the last holding the rest; an empty `sep` splits at runs of
+/// whitespace, dropping empty pieces, else every `sep` cuts (empty pieces kept).
+fn split<'a>(s: &'a str, sep: &str, maxsplit: usize) -> Vec<&'a str> {
+    let mut left = maxsplit as i64;
+    let mut out = Vec::new();
+    let b = s.as_bytes();
+    if sep.is_empty() {
+        let space = |c: u8| matches!(c, b' ' | b'\t' | b'\n' | b'\r' | b'\x0b' | b'\x0c');
+        let (mut i, mut j, n) = (0, 0, b.len());
+        while i < n {
+            while i < n && space(b[i]) {
+                i += 1;
+            }
+            j = i;
+            while i < n && !space(b[i]) {
+                i += 1;
+            }
+            if j < i {
+                left -= 1;
+                if left <= 0 {
+                    break;
+                }
+                out.push(&s[j..i]);
+                while i < n && space(b[i]) {
+                    i += 1;
+                }
+                j = i;
+            }
+        }
+        if j < n {
+            out.push(&s[j..]);
+        }
+        return out;
+    }
+    let (mut i, mut j, n) = (0, 0, sep.len());
+    while i + n <= b.len() {
+        if &b[i..i + n] == sep.as_bytes() {
+            left -= 1;
+            if left <= 0 {
+                break;
+            }
+            out.push(&s[j..i]);
+            i += n;
+            j = i;
+        } else {
+            i += 1;
+        }
+    }
+    out.push(&s[j..]);
+    out
 }

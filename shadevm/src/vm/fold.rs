@@ -29,7 +29,7 @@ enum ClosureFold {
 }
 
 impl Lowerer<'_> {
-    fn is_known(&self, id: SymbolId) -> bool {
+    pub fn is_known(&self, id: SymbolId) -> bool {
         let s = self.sym(id);
         match s.kind {
             SymKind::Const => true,

@@ -631,6 +631,29 @@ pub enum Inst {
         s: u32,
         idx: u32,
     },
+    /// OSL's `hash(int)`: lookup3 of the int's bits.
+    HashI {
+        dst: u32,
+        src: u32,
+    },
+    /// OSL's `hash()` of float bits: a float or a triple, then optionally a float (1 to 4
+    /// words, as `inthashf`).
+    HashF {
+        dst: u32,
+        a: F,
+        b: Option<F>,
+    },
+    /// `dst = split(s, results[len], sep, maxsplit)`: OIIO's `Strutil::split` (whitespace
+    /// runs when `sep` is absent or empty; at most `maxsplit` pieces, the last the rest),
+    /// `maxsplit` clamped into `0..=len` (absent: `len`).
+    Split {
+        dst: u32,
+        s: u32,
+        results: u32,
+        len: u32,
+        sep: Option<u32>,
+        maxsplit: Option<u32>,
+    },
 
     SurfaceArea {
         dst: F,
