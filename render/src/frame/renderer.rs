@@ -282,6 +282,17 @@ impl Renderer {
         out: &mut FrameReport,
     ) {
         self.scene.set_quality(quality);
+        if let Some(what) = moving(snap) {
+            self.say(
+                report,
+                Level::Warning,
+                Code::RENDER_UNSUPPORTED,
+                format!(
+                    "{what} has several time samples, but motion blur is not rendered yet: \
+                     every object is placed at time 0"
+                ),
+            );
+        }
         let mut slots = Vec::with_capacity(snap.geometries.len());
         let mut live = HashSet::new();
         for g in &snap.geometries {
@@ -1243,4 +1254,26 @@ impl Renderer {
         }
         Ok(rays.into_inner())
     }
+}
+
+/// What moves in `snap` (a transform with time samples, or a geometry attribute with
+/// several), for the warning that motion blur is not rendered: the first found.
+fn moving(snap: &RenderSnapshot) -> Option<String> {
+    use nodal_engine::attributes::Attr;
+    if let Some(i) = snap
+        .instances
+        .iter()
+        .find(|i| matches!(&*i.world, nodal_engine::xform::Motion::Samples(s) if s.len() > 1))
+    {
+        return Some(format!(
+            "the placement of \"{}\"",
+            i.path.last().map(|h| h.to_string()).unwrap_or_default()
+        ));
+    }
+    snap.geometries.iter().find_map(|g| {
+        g.attributes.0.iter().find_map(|(name, a)| {
+            matches!(a, Attr::Samples(s) if s.len() > 1)
+                .then(|| format!("attribute \"{name}\" of \"{}\"", g.handle))
+        })
+    })
 }

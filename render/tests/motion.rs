@@ -1,0 +1,75 @@
+//! Motion blur is not rendered yet: a scene with time samples (a transform's, or a
+//! geometry attribute's) renders at time 0 and says so once; a still scene says nothing.
+
+use nodal_engine::Engine;
+use nodal_nsi::ascii::read_stream;
+use nodal_nsi::diagnostic::Collect;
+use nodal_nsi::{Diagnostic, Level};
+use nodal_render::frame::Renderer;
+use std::sync::Arc;
+
+const BASE: &str = r#"
+Create "cam" "perspectivecamera"
+Connect "cam" "" ".root" "objects"
+Create "scr" "screen"
+SetAttribute "scr" "resolution" "int[2]" 1 [8 8]
+Connect "scr" "" "cam" "screens"
+Create "drv" "outputdriver"
+SetAttribute "drv" "drivername" "string" 1 "null"
+Create "z" "outputlayer"
+SetAttribute "z" "variablename" "string" 1 "z"
+Connect "drv" "" "z" "outputdrivers"
+Connect "z" "" "scr" "outputlayers"
+Create "t" "transform"
+Connect "t" "" ".root" "objects"
+Create "m" "mesh"
+SetAttribute "m" "nvertices" "int" 1 3 "P" "point" 3 [ -1 -1 -5  1 -1 -5  0 1 -5 ]
+Connect "m" "" "t" "objects"
+"#;
+
+/// The warnings of two frames of `BASE` + `extra`.
+fn warnings(extra: &str) -> Vec<Diagnostic> {
+    let report = Arc::new(Collect::default());
+    let mut engine = Engine::new(report.clone());
+    read_stream(
+        format!("{BASE}{extra}").as_bytes(),
+        "<test>",
+        &mut engine,
+        &*report,
+    );
+    engine.synchronize();
+    let mut r = Renderer::new();
+    for _ in 0..2 {
+        r.render(&engine.snapshot(), &*report, None);
+    }
+    report
+        .take()
+        .into_iter()
+        .filter(|d| d.level >= Level::Warning)
+        .collect()
+}
+
+#[test]
+fn time_samples_are_reported_once_as_not_rendered() {
+    assert_eq!(warnings(""), vec![]);
+    let moved = warnings(
+        "SetAttributeAtTime \"t\" 0 \"transformationmatrix\" \"doublematrix\" 1 [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1]\n\
+         SetAttributeAtTime \"t\" 1 \"transformationmatrix\" \"doublematrix\" 1 [1 0 0 0 0 1 0 0 0 0 1 0 1 0 0 1]\n",
+    );
+    assert_eq!(moved.len(), 1, "{moved:#?}");
+    assert!(
+        moved[0].message.contains("\"m\"") && moved[0].message.contains("motion blur"),
+        "{}",
+        moved[0].message
+    );
+    let deformed = warnings(
+        "SetAttributeAtTime \"m\" 0 \"P\" \"point\" 3 [ -1 -1 -5  1 -1 -5  0 1 -5 ]\n\
+         SetAttributeAtTime \"m\" 1 \"P\" \"point\" 3 [ -1 -1 -6  1 -1 -6  0 1 -6 ]\n",
+    );
+    assert_eq!(deformed.len(), 1, "{deformed:#?}");
+    assert!(
+        deformed[0].message.contains("\"P\" of \"m\""),
+        "{}",
+        deformed[0].message
+    );
+}
