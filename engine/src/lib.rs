@@ -31,6 +31,8 @@ mod update;
 mod view;
 pub mod xform;
 
+/// Node identities, as resolved attributes name their sources and override receivers.
+pub use bevy_ecs::entity::Entity;
 pub use change::ChangeReport;
 pub use node::NodeType;
 pub use snapshot::RenderSnapshot;

@@ -46,6 +46,10 @@ pub struct InstanceRecord {
     pub attributes: Arc<ResolvedSet>,
     /// A mesh's facesets: some of its faces with other attributes.
     pub facesets: Arc<[FaceSetRecord]>,
+    /// The attributes nodes on its path that some instance's attributes are overridden
+    /// for (`value` connections, nsi-spec §F.6): rays leaving this instance see those
+    /// overrides. Empty in a scene without overrides.
+    pub carries: Arc<[Entity]>,
 }
 
 impl InstanceRecord {
@@ -161,6 +165,35 @@ impl Layout {
 }
 
 impl Engine {
+    /// Fills each instance's [`InstanceRecord::carries`]: the receivers of the scene's
+    /// overrides among the attributes nodes on its path. Overrides change only with
+    /// connections, which rebuild the snapshot, so a patch keeps these.
+    fn carried_overrides(&self, instances: &mut [(InstanceRecord, PathId)]) {
+        let mut receivers: HashSet<Entity> = HashSet::new();
+        for (r, _) in instances.iter() {
+            let sets =
+                std::iter::once(&r.attributes).chain(r.facesets.iter().map(|f| &f.attributes));
+            for set in sets {
+                receivers.extend(set.values().flat_map(|v| v.conditional.iter().map(|c| c.0)));
+            }
+        }
+        if receivers.is_empty() {
+            return;
+        }
+        for (r, p) in instances.iter_mut() {
+            let mut carried: Vec<Entity> = self
+                .paths
+                .chain(*p)
+                .into_iter()
+                .flat_map(|(e, _)| crate::sources::attribute_sources(&self.world, e))
+                .filter(|a| receivers.contains(a))
+                .collect();
+            carried.sort();
+            carried.dedup();
+            r.carries = carried.into();
+        }
+    }
+
     /// The lights of an output layer's `lightset`, with sets expanded.
     fn lightset(&self, layer: Entity) -> Vec<NsiStr> {
         let mut out = Vec::new();
@@ -392,6 +425,7 @@ impl Engine {
                     world: node.world.clone(),
                     attributes: node.attrs.clone(),
                     facesets: node.facesets.clone(),
+                    carries: Arc::from([]),
                 };
                 layout.add_slots(record.slots().into_iter());
                 instances.push((record, id));
@@ -405,6 +439,7 @@ impl Engine {
             handles.retain(|k, _| seen.contains_key(k));
         }
         self.caches.path_handles = handles;
+        self.carried_overrides(&mut instances);
         instances.sort_by(|(a, _), (b, _)| a.id.cmp(&b.id).then_with(|| a.path.cmp(&b.path)));
         let instances = instances
             .into_iter()

@@ -24,6 +24,16 @@ pub struct Instance {
 /// An [`Instance::mask`] or query mask that matches everything.
 pub const ALL_RAYS: u32 = u32::MAX;
 
+/// The bits of a query mask that are ray types; the bits above say which source group
+/// the ray leaves from ([`source_bits`]), for visibility overrides.
+pub const RAY_TYPES: u32 = 0xffff;
+
+/// The query-mask bits of source group `g` (0: no group; at most 0xfffe groups, as
+/// `ALL_RAYS` names group 0xffff, which no override has).
+pub fn source_bits(g: u32) -> u32 {
+    g.min(0xfffe) << 16
+}
+
 /// Why an instance takes no part in tracing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Rejection {

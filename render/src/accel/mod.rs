@@ -21,7 +21,7 @@ mod triangle;
 
 pub use blas::{Blas, PointCountMismatch, Refit};
 pub use hit::{Hit, RayHit};
-pub use instance::{ALL_RAYS, Instance, Rejection};
+pub use instance::{ALL_RAYS, Instance, RAY_TYPES, Rejection, source_bits};
 pub use quality::BuildQuality;
 pub use ray::Ray;
 pub use scene::{Changes, Commit, Scene, TlasUpdate};

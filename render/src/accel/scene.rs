@@ -3,7 +3,9 @@
 use super::blas::Blas;
 use super::bvh::{Bvh, Links, NO_PRIM, empty_box};
 use super::hit::{Hit, RayHit};
-use super::instance::{ALL_RAYS, Instance, Placed, Rejection, TLAS_MARGIN, object_org_dir};
+use super::instance::{
+    ALL_RAYS, Instance, Placed, RAY_TYPES, Rejection, TLAS_MARGIN, object_org_dir,
+};
 use super::kernel::{Dispatched, Kernel, dispatch};
 use super::quality::BuildQuality;
 use super::ray::{LocalRay, LocalRays, Ray, WorldRay, usable};
@@ -43,6 +45,8 @@ pub struct Scene {
     rebuild: bool,
     /// Instances moved by refits since the TLAS was last built.
     refitted: usize,
+    /// Visibility by where a ray comes from (see [`Scene::set_overrides`]).
+    overrides: std::collections::HashMap<u32, Box<[u32]>>,
 }
 
 /// An instance as a TLAS leaf traverses it (see `Scene::hot`).
@@ -330,12 +334,31 @@ impl Scene {
         self.refitted = 0;
     }
 
-    /// The instance at TLAS slot `slot` and its BLAS, if rays of `mask` see it.
+    /// The instance at TLAS slot `slot` and its BLAS, if rays of `mask` see it: its
+    /// [`Instance::mask`] shares a bit with the ray's types, or, for a ray from a
+    /// [source group](super::instance::source_bits) its overrides name, that group's mask does.
     #[inline(always)]
     pub(super) fn visible(&self, slot: u32, mask: u32) -> Option<(&Hot, &Blas)> {
         let h = self.hot.get(slot as usize)?;
         let blas = h.blas.as_deref()?;
-        (h.mask & mask != 0).then_some((h, blas))
+        let seen = match mask >> 16 {
+            0 => h.mask,
+            g => self.override_mask(h.id, g).unwrap_or(h.mask),
+        };
+        (seen & mask & RAY_TYPES != 0).then_some((h, blas))
+    }
+
+    #[cold]
+    fn override_mask(&self, id: u32, group: u32) -> Option<u32> {
+        let row = self.overrides.get(&id)?;
+        row.get(group as usize - 1).copied()
+    }
+
+    /// Inter-object visibility (nsi-spec §F.6): for instance id `i` with an entry, the
+    /// mask rays of source group `g` (1, 2, …; see [`source_bits`](super::instance::source_bits)) see it with is
+    /// `entry[g - 1]`, instead of its [`Instance::mask`]. Replaces the previous overrides.
+    pub fn set_overrides(&mut self, overrides: std::collections::HashMap<u32, Box<[u32]>>) {
+        self.overrides = overrides;
     }
 
     /// Where instance `id`'s placement is, and its size, for a prefetch.
@@ -617,5 +640,58 @@ mod tests {
             (400..3600).contains(&hits) && (400..3600).contains(&blocked),
             "{hits} {blocked}"
         );
+    }
+}
+
+#[cfg(test)]
+mod override_tests {
+    use super::*;
+    use crate::accel::source_bits;
+    use glam::{DMat4, DVec3};
+
+    /// Two quads on the ray's line: the nearer one hidden from camera rays, except for
+    /// rays of source group 1; rays of group 2 (no entry) and of no group see its own
+    /// mask. The closest, any-hit and stream queries agree.
+    #[test]
+    fn a_source_group_sees_an_instance_by_its_override() {
+        let quad = Blas::build(
+            &[
+                -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
+            ],
+            &[[0, 1, 2], [0, 2, 3]],
+            BuildQuality::Fast,
+        );
+        let mut scene = Scene::new(BuildQuality::Fast);
+        scene.set_geometry(0, Some(Arc::new(quad)));
+        for (id, z, mask) in [(0, -2.0, 0), (1, -5.0, ALL_RAYS)] {
+            let transform = DMat4::from_translation(DVec3::new(0.0, 0.0, z));
+            let inst = Instance {
+                geometry: 0,
+                transform,
+                mask,
+            };
+            scene.set_instance(id, Some(inst));
+        }
+        scene.commit();
+        scene.set_overrides([(0u32, vec![ALL_RAYS].into_boxed_slice())].into());
+        let ray = Ray::new(DVec3::ZERO, -DVec3::Z);
+        let cam = 1;
+        let hit = |mask: u32| scene.intersect_masked(&ray, mask).map(|h| h.instance);
+        assert_eq!(hit(cam), Some(1), "no group: the hidden quad stays hidden");
+        assert_eq!(hit(cam | source_bits(1)), Some(0), "group 1 sees it");
+        assert_eq!(
+            hit(cam | source_bits(2)),
+            Some(1),
+            "group 2 has no override"
+        );
+        assert_eq!(hit(ALL_RAYS), Some(1), "ALL_RAYS names no group");
+        // The shadow query and the stream see the same.
+        let mut short = ray;
+        short.tmax = 3.0;
+        assert!(!scene.occluded_masked(&short, cam));
+        assert!(scene.occluded_masked(&short, cam | source_bits(1)));
+        let mut out = vec![None; 1];
+        scene.intersect_stream(&[ray], cam | source_bits(1), &mut out);
+        assert_eq!(out[0].map(|h| h.instance), Some(0));
     }
 }

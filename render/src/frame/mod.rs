@@ -16,6 +16,7 @@ pub mod builtin;
 pub mod control;
 pub mod geometry;
 pub mod options;
+pub mod overrides;
 pub mod params;
 pub mod passes;
 pub mod renderer;

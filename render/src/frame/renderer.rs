@@ -210,6 +210,8 @@ pub struct Renderer {
     textures: Arc<nodal_shadevm::texture::TextureSystem>,
     /// The path tracer's view of the instances and lights, rebuilt by frames that shade.
     shade_instances: Vec<Option<crate::trace::ShadeInstance>>,
+    /// By instance: the query-mask bits of its source group for visibility overrides.
+    sources: Vec<u32>,
     lights: crate::trace::LightSet,
     /// Spaces of the nodes connected to shader parameters (the camera's are per view).
     spaces: crate::shading::Spaces,
@@ -259,6 +261,7 @@ impl Renderer {
             shaders: crate::shading::ShaderCache::new(),
             textures: Arc::new(nodal_shadevm::texture::TextureSystem::new(250 << 20)),
             shade_instances: Vec::new(),
+            sources: Vec::new(),
             lights: crate::trace::LightSet::default(),
             spaces: crate::shading::Spaces::default(),
             shaded_generation: None,
@@ -356,6 +359,9 @@ impl Renderer {
             self.scene.set_instance(i as u32, None);
         }
         self.instances.truncate(snap.instances.len());
+        let overrides = super::overrides::overrides(snap);
+        self.scene.set_overrides(overrides.masks);
+        self.sources = overrides.source;
         let commit = self.scene.commit();
         if commit.rejected > 0 {
             self.say(report, Level::Warning, Code::RENDER_SETUP, format!("{} instance(s) cannot be traced (singular or non-finite matrices, or empty geometry) and are skipped", commit.rejected));
@@ -578,11 +584,13 @@ impl Renderer {
         let mut table = Vec::with_capacity(self.instances.len());
         for (i, info) in self.instances.iter().enumerate() {
             table.push(info.as_ref().map(|info| {
-                super::shading::shade_instance(
+                let mut s = super::shading::shade_instance(
                     (&info.prepared, info.transform, info.normal),
                     &snap.instances[i],
                     &material,
-                )
+                );
+                s.source = self.sources.get(i).copied().unwrap_or(0);
+                s
             }));
         }
         self.shade_instances = table;

@@ -53,15 +53,33 @@ impl LayerSource {
 
 /// Visible unless the attribute says 0 (`visibility.<ray>`, falling back to `visibility`).
 fn visible(attrs: &nodal_engine::resolve::ResolvedSet, name: &str) -> bool {
-    effective(attrs, name, &[]).is_none_or(|w| super::renderer::truthy(&w.value))
+    visible_from(attrs, name, &[])
+}
+
+/// [`visible`] for rays leaving objects that carry `receivers` (visibility overrides).
+fn visible_from(
+    attrs: &nodal_engine::resolve::ResolvedSet,
+    name: &str,
+    receivers: &[nodal_engine::Entity],
+) -> bool {
+    effective(attrs, name, receivers).is_none_or(|w| super::renderer::truthy(&w.value))
 }
 
 /// The ray types an instance is visible to.
 pub fn visibility_mask(attrs: &nodal_engine::resolve::ResolvedSet) -> u32 {
+    visibility_mask_from(attrs, &[])
+}
+
+/// [`visibility_mask`] for rays leaving objects that carry `receivers`.
+pub fn visibility_mask_from(
+    attrs: &nodal_engine::resolve::ResolvedSet,
+    receivers: &[nodal_engine::Entity],
+) -> u32 {
+    let visible = |name: &str| visible_from(attrs, name, receivers);
     let mut m = 0;
-    let specular = visible(attrs, "visibility.specular");
+    let specular = visible("visibility.specular");
     // 3Delight's `visibility.transmission` is visibility to shadow (transmission) rays.
-    let transmission = visible(attrs, "visibility.transmission");
+    let transmission = visible("visibility.transmission");
     for (name, bits) in [
         ("visibility.camera", ray::CAMERA),
         ("visibility.diffuse", ray::DIFFUSE | ray::TRANSMISSION),
@@ -71,7 +89,7 @@ pub fn visibility_mask(attrs: &nodal_engine::resolve::ResolvedSet) -> u32 {
     ] {
         let spec_gated = bits & (ray::REFLECTION | ray::REFRACTION) != 0;
         let shadow_gated = bits & ray::SHADOW != 0;
-        if visible(attrs, name) && (!spec_gated || specular) && (!shadow_gated || transmission) {
+        if visible(name) && (!spec_gated || specular) && (!shadow_gated || transmission) {
             m |= bits;
         }
     }
@@ -234,6 +252,7 @@ pub fn shade_instance(
         },
         path: record.path.clone(),
         parts,
+        source: 0,
     }
 }
 

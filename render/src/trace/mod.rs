@@ -61,6 +61,9 @@ pub struct ShadeInstance {
     pub path: Arc<[nodal_nsi::NsiStr]>,
     /// Facesets with shading of their own.
     pub parts: Option<Arc<FaceParts>>,
+    /// The query-mask bits of its source group ([`crate::accel::source_bits`]): rays
+    /// leaving it see the visibility overrides of the attributes nodes it carries.
+    pub source: u32,
 }
 
 impl ShadeInstance {

@@ -151,6 +151,9 @@ pub fn trace_path(
         tmax: cr.tmax,
     };
     let mut raytype = ray::CAMERA;
+    // The source group of the surface the ray leaves (visibility overrides); the camera
+    // has none.
+    let mut source = 0u32;
     let mut throughput = Vec3::ONE;
     let mut radiance = Vec3::ZERO;
     let mut groups = [Vec3::ZERO; MAX_GROUPS];
@@ -171,7 +174,7 @@ pub fn trace_path(
             Some(h) => h,
             None => scene
                 .accel
-                .intersect_masked(&r, raytype)
+                .intersect_masked(&r, raytype | source)
                 .map(|h| h.surface()),
         };
         let dir = r.dir.normalize_or_zero().as_vec3();
@@ -292,7 +295,10 @@ pub fn trace_path(
                     continue;
                 }
                 let shadow = shadow_ray(&hit, &ls);
-                if scene.accel.occluded_masked(&shadow, ray::SHADOW) {
+                if scene
+                    .accel
+                    .occluded_masked(&shadow, ray::SHADOW | inst.source)
+                {
                     continue;
                 }
                 let w = if ls.delta {
@@ -339,6 +345,7 @@ pub fn trace_path(
             }
         };
         raytype = ray_bits(bs.kind);
+        source = inst.source;
         // Light sampling at the next vertex is weighed against this sample's pdf, which
         // counts the camera vertex's extra light samples.
         prev_pdf = (!bs.delta).then_some(bs.pdf);
