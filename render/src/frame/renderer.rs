@@ -382,6 +382,24 @@ impl Renderer {
             return Some((s.slot, s.prepared.clone()));
         }
         let (prepared, problems) = prepare(&g.decl, &g.attributes);
+        if let Some(Values::String(s)) = g
+            .attributes
+            .get("subdivision.scheme")
+            .map(|a| a.first().values())
+            && s.first().is_some_and(|s| !s.is_empty())
+        {
+            self.say(
+                report,
+                Level::Warning,
+                Code::RENDER_UNSUPPORTED,
+                format!(
+                    "{} \"{}\": subdivision ({}) is not applied yet; it renders as its polygons",
+                    g.ty.name(),
+                    g.handle,
+                    s[0]
+                ),
+            );
+        }
         for p in problems {
             self.say(
                 report,

@@ -1,5 +1,6 @@
-//! Motion blur is not rendered yet: a scene with time samples (a transform's, or a
-//! geometry attribute's) renders at time 0 and says so once; a still scene says nothing.
+//! What is not rendered yet says so, once: motion blur (a scene with time samples, a
+//! transform's or a geometry attribute's, renders at time 0) and subdivision (a mesh
+//! renders as its polygons); a still polygon scene says nothing.
 
 use nodal_engine::Engine;
 use nodal_nsi::ascii::read_stream;
@@ -71,5 +72,16 @@ fn time_samples_are_reported_once_as_not_rendered() {
         deformed[0].message.contains("\"P\" of \"m\""),
         "{}",
         deformed[0].message
+    );
+}
+
+#[test]
+fn subdivision_is_reported_once_as_not_applied() {
+    let w = warnings("SetAttribute \"m\" \"subdivision.scheme\" \"string\" 1 \"catmull-clark\"\n");
+    assert_eq!(w.len(), 1, "{w:#?}");
+    assert!(
+        w[0].message.contains("catmull-clark") && w[0].message.contains("\"m\""),
+        "{}",
+        w[0].message
     );
 }
