@@ -114,3 +114,33 @@ fn hash_split_and_isconstant() {
          1490488290 -71661746 1495541274 1265289404 1455492444\n3 3 2 0 1 / 1 0 1\n\n"
     );
 }
+
+#[test]
+fn splines_and_their_inverse() {
+    // Worked out from OSL's splineimpl.h and OIIO's invert() in float32 by
+    // shadevm/tests/data/spline_ref.py (see shadevm/tests/vm_conformance.rs): the six bases
+    // at x = 0.3, x clamped, a knot count, an unknown basis (linear), a colour bezier, and
+    // splineinverse inside and outside the knots.
+    let (out, err, code) = shade(&["-g", "1", "1", "vm_spline"]);
+    assert_eq!((code, err.as_str()), (0, ""));
+    assert_eq!(
+        out,
+        "fs 3.872 2.448 3.17733 2.4 3.6 4\nedges 1 5 5 3.064 3.6\ncs 0.9 0.748 2.477\n\
+         inv 0.5 0.718641 0.166667 0 1 0.5\n\n"
+    );
+    // x and knots from the command line. x = 0.75: linear over k's 4 segments is knot 4
+    // (3), constant knot 4 too. mono = {0, 0, 1, 2, 3, 3}: linear is 3x on [0, 1], so
+    // splineinverse("linear", 0.55) = 0.55/3.
+    let (out, err, code) = shade(&[
+        "--param",
+        "x",
+        "0.75",
+        "--param:type=float[6]",
+        "mono",
+        "0,0,1,2,3,3",
+        "vm_spline",
+    ]);
+    assert_eq!((code, err.as_str()), (0, ""), "{out}");
+    assert!(out.starts_with("fs 3 3.375 3.16667 3.125 3 3\n"), "{out}");
+    assert!(out.contains("\ninv 0.183333 "), "{out}");
+}

@@ -291,11 +291,12 @@ fn opcode_table() {
     assert_eq!(Opcode::from_name("strtof"), Some(Opcode::Stof));
     assert_eq!(Opcode::from_name("strtoi"), Some(Opcode::Stoi));
     assert_eq!(Opcode::from_name("blahblah"), None);
-    assert_eq!(oso::SUPPORTED.len(), 139);
+    assert_eq!(oso::SUPPORTED.len(), 141);
     assert!(Opcode::Hash.is_supported() && Opcode::Split.is_supported());
     assert!(Opcode::Isconstant.is_supported());
     assert!(Opcode::Printf.is_supported() && Opcode::Error.is_supported());
     assert!(Opcode::Sincos.is_supported() && Opcode::Break.is_supported());
-    assert!(!Opcode::Spline.is_supported() && !Opcode::Trace.is_supported());
+    assert!(Opcode::Spline.is_supported() && Opcode::Splineinverse.is_supported());
+    assert!(!Opcode::Trace.is_supported());
     assert_eq!(Opcode::FunctioncallNr.to_string(), "functioncall_nr");
 }

@@ -521,10 +521,10 @@ fn unsupported_opcodes_are_named_once_with_shader_and_source_line() {
         })
         .collect();
     let want = [
-        ("spline", 1, "unsupported.osl:5", 1),
-        ("wavelength_color", 1, "unsupported.osl:6", 2),
-        ("regex_match", 2, "unsupported.osl:7", 3),
-        ("trace", 1, "unsupported.osl:9", 10),
+        ("dict_find", 1, "unsupported.osl:5", 1),
+        ("wavelength_color", 1, "unsupported.osl:6", 3),
+        ("regex_match", 2, "unsupported.osl:7", 4),
+        ("trace", 1, "unsupported.osl:9", 11),
     ]
     .map(|(o, n, s, pc)| (o.to_string(), n, s.to_string(), pc));
     assert_eq!(found, want);
@@ -533,8 +533,8 @@ fn unsupported_opcodes_are_named_once_with_shader_and_source_line() {
     assert_eq!(
         e.to_string(),
         format!(
-            "{path}:30: shader \"unsupported\" uses 4 opcodes the VM does not support: \
-             spline (at unsupported.osl:5), wavelength_color (at unsupported.osl:6), \
+            "{path}:31: shader \"unsupported\" uses 4 opcodes the VM does not support: \
+             dict_find (at unsupported.osl:5), wavelength_color (at unsupported.osl:6), \
              regex_match (at unsupported.osl:7, 2 uses), trace (at unsupported.osl:9)"
         )
     );

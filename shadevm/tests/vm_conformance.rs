@@ -260,3 +260,51 @@ fn hash_split_and_isconstant() {
     let (ctx, _) = shade(&g, &grid(0, 0, 2, 2));
     assert_ne!(ints(&ctx, &g, 0, "hashes")[1], hashes[1]);
 }
+
+/// `spline()` and `splineinverse()` as OSL 1.14's splineimpl.h: the six bases (an unknown
+/// name is linear), (count − 4)/step + 1 segments, x clamped into [0, 1], a knot count
+/// using the first knots; the inverse searched segment by segment with OIIO's `invert`
+/// (regula falsi then bisection, 32 iterations, 1e-6) and clamped to 0 / 1 outside the
+/// knots; derivatives through x and the knots in dual arithmetic. The expected values come
+/// from tests/data/spline_ref.py (float32, written from the C++ sources, not from the VM);
+/// the derivatives there are the analytic S'(x)·dx and dx/S'(x).
+#[test]
+fn splines_and_their_inverse() {
+    let g = single("vm_spline", vec![]);
+    let (ctx, svc) = shade(&g, &grid(1, 0, 4, 2));
+    // k = {0, 1, 4, 2, 3, 5, 1}, x = 0.3. Catmull-rom: 4 segments, x·4 = 1.2 → segment 1
+    // at t = 0.2 over knots 1, 4, 2, 3: ½(8 + 0.2 − 13·0.04 + 8·0.008) = 3.872.
+    let fs = [3.872, 2.448, 3.177_333_4, 2.4, 3.6, 4.0];
+    close(&floats(&ctx, &g, 0, "fs"), &fs, 1e-6);
+    // x = -0.5 → 0 (knot 1), 1 and 7 → 1 (knot 5), the first 5 knots, an unknown basis.
+    close(
+        &floats(&ctx, &g, 0, "edges"),
+        &[1.0, 5.0, 5.0, 3.064, 3.6],
+        1e-6,
+    );
+    close(&floats(&ctx, &g, 0, "cs"), &[0.9, 0.748, 2.477], 1e-6);
+    let inv = [0.5, 0.718_641_3, 0.166_666_66, 0.0, 1.0, 0.500_000_06];
+    close(&floats(&ctx, &g, 0, "inv"), &inv, 1e-6);
+    // At u = 1/3 (du/dx = 1/3): the value and its Dx, the inverse and its Dx, Dx of a
+    // bezier colour spline.
+    let ds = [3.592_592_5, -3.333_334, 0.190_131_93, 0.236_135_33];
+    close(&floats(&ctx, &g, 0, "ds"), &ds, 2e-5);
+    close(
+        &floats(&ctx, &g, 0, "dc"),
+        &[1.0, 0.333_333_34, -0.777_778],
+        1e-5,
+    );
+    assert_eq!(
+        svc.out(),
+        "fs 3.872 2.448 3.17733 2.4 3.6 4\nedges 1 5 5 3.064 3.6\ncs 0.9 0.748 2.477\n\
+         inv 0.5 0.718641 0.166667 0 1 0.5\n"
+    );
+    // At u = 0 the inverse is clamped to 0 (no derivatives); at u = 1 x is not clamped
+    // away, so the spline keeps its slope there (OSL's dual clamp).
+    let (ctx, _) = shade(&g, &grid(0, 0, 4, 2));
+    close(&floats(&ctx, &g, 0, "ds")[2..], &[0.0, 0.0], 0.0);
+    let (ctx, _) = shade(&g, &grid(3, 0, 4, 2));
+    // Segment 3 at t = 1 over knots P = 2, 3, 5, 1: dS/dx = ½(−P0 + P2 + 2(2P0 − 5P1 +
+    // 4P2 − P3) + 3(−P0 + 3P1 − 3P2 + P3)) · 4 segments · 1/3 = −4/3.
+    close(&floats(&ctx, &g, 0, "ds")[..2], &[5.0, -4.0 / 3.0], 1e-5);
+}

@@ -211,6 +211,8 @@ pub const SUPPORTED: &[Opcode] = {
         Sincos,
         Sinh,
         Snoise,
+        Spline,
+        Splineinverse,
         Split,
         Startswith,
         Stof,

@@ -3,7 +3,9 @@
 use std::sync::Arc;
 
 use super::build::GroupError;
-use super::inst::{ClosureOp, GetAttr, Inst, Message, NoiseOp, TexOption, TextureOp, Val};
+use super::inst::{
+    ClosureOp, GetAttr, Inst, Message, NoiseOp, SplineOp, TexOption, TextureOp, Val,
+};
 use super::layout::Class;
 use super::lower::Lowerer;
 use crate::closure::ParamType;
@@ -173,6 +175,9 @@ impl Lowerer<'_> {
                     n: 1,
                 });
                 Ok(())
+            }
+            Spline | Splineinverse if (4..=5).contains(&a.len()) => {
+                self.spline(pc, ins.opcode == Splineinverse, &a)
             }
             Getattribute => self.getattribute(pc, &a),
             Texture => self.texture(pc, &a),
@@ -353,6 +358,51 @@ impl Lowerer<'_> {
             name: self.slot(name).off,
             index: index.map(|i| self.slot(i).off),
             dst: self.val(dest),
+        })));
+        Ok(())
+    }
+
+    /// `spline dst basis x [count] knots` / `splineinverse …`: float or triple knots
+    /// (float only for the inverse), the result of the knots' type.
+    fn spline(&mut self, pc: u32, inverse: bool, a: &[SymbolId]) -> Result<(), GroupError> {
+        let (d, basis, k) = (self.slot(a[0]), a[1], self.slot(a[a.len() - 1]));
+        if !self.is_string(basis) {
+            return Err(self.err(pc, "the spline basis must be a string"));
+        }
+        let triple = k.comps == 3 && !inverse;
+        if k.class != Class::Float || !k.array || (k.comps != 1 && !triple) {
+            return Err(self.err(pc, "the knots must be a float or triple array"));
+        }
+        if d.class != Class::Float || d.array || d.comps != k.comps {
+            return Err(self.err(pc, "the result must be of the knots' type"));
+        }
+        let xs = self.slot(a[2]);
+        let x = self.fl(pc, xs)?;
+        if x.n != 1 {
+            return Err(self.err(pc, "x must be a float"));
+        }
+        let count = match a.len() {
+            5 => {
+                let c = self.slot(a[3]);
+                if c.class != Class::Int || c.array {
+                    return Err(self.err(pc, "the knot count must be an int"));
+                }
+                Some(c.off)
+            }
+            _ => None,
+        };
+        let (dst, knots) = (d.f(), k.f());
+        let duals = dst.has_derivs() && (x.has_derivs() || (!inverse && knots.has_derivs()));
+        self.emit(Inst::Spline(Box::new(SplineOp {
+            dst,
+            basis: self.slot(basis).off,
+            x,
+            knots,
+            comps: k.comps,
+            len: k.len,
+            count,
+            inverse,
+            duals,
         })));
         Ok(())
     }

@@ -81,6 +81,7 @@ macro_rules! query_insts {
             | Inst::HashI { .. }
             | Inst::HashF { .. }
             | Inst::Split { .. }
+            | Inst::Spline(_)
             | Inst::RayType { .. }
             | Inst::Backfacing { .. }
             | Inst::IsConnected { .. }

@@ -148,6 +148,11 @@ impl ShadingContext {
             Inst::Backfacing { dst } => self.regs.i[*dst as usize] = sg.backfacing as i32,
             Inst::IsConnected { dst, value } => self.regs.i[*dst as usize] = *value,
             Inst::GetAttribute(op) => self.getattribute(g, op, sg, svc),
+            Inst::Spline(op) => {
+                let name = self.string(g, self.regs.s[op.basis as usize]);
+                let basis = super::spline::basis(name);
+                spline(&mut self.regs, basis, op);
+            }
             Inst::Texture(op) => self.texture(g, op, svc),
             other => unreachable!("instruction {other:?} has no handler"),
         }
@@ -802,4 +807,43 @@ fn split<'a>(s: &'a str, sep: &str, maxsplit: usize) -> Vec<&'a str> {
     }
     out.push(&s[j..]);
     out
+}
+
+/// Runs a `spline` / `splineinverse`. OSL reads outside the array for a knot count above
+/// its length or below 4; here the count is clamped to the length, and with fewer than 4
+/// knots the result is 0.
+fn spline(regs: &mut Regs, basis: &super::spline::Basis, op: &super::inst::SplineOp) {
+    use super::spline::{evaluate, inverse};
+    let f = &mut regs.f;
+    let count = op.count.map_or(op.len as i32, |c| regs.i[c as usize]);
+    let count = count.min(op.len as i32);
+    let (k, c) = (op.knots, op.comps);
+    if count < 4 {
+        for i in 0..op.dst.n {
+            put_plain(f, op.dst, i, 0.0);
+        }
+        return;
+    }
+    let count = count as usize;
+    if op.inverse {
+        let knots = &f[k.off as usize..k.off as usize + count];
+        let r = if op.duals {
+            inverse(basis, getd(f, op.x, 0), knots, count)
+        } else {
+            D::constant(inverse(basis, get(f, op.x, 0), knots, count))
+        };
+        putd(f, op.dst, 0, r);
+        return;
+    }
+    for j in 0..c {
+        let at = |i: usize| i as u32 * c + j;
+        let r = if op.duals {
+            let knot = |i: usize| getd(f, k, at(i));
+            evaluate(basis, getd(f, op.x, 0), count, knot)
+        } else {
+            let knot = |i: usize| get(f, k, at(i));
+            D::constant(evaluate(basis, get(f, op.x, 0), count, knot))
+        };
+        putd(f, op.dst, j, r);
+    }
 }

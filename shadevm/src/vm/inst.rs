@@ -643,6 +643,8 @@ pub enum Inst {
         a: F,
         b: Option<F>,
     },
+    /// OSL's `spline` / `splineinverse` (see `spline.rs`).
+    Spline(Box<SplineOp>),
     /// `dst = split(s, results[len], sep, maxsplit)`: OIIO's `Strutil::split` (whitespace
     /// runs when `sep` is absent or empty; at most `maxsplit` pieces, the last the rest),
     /// `maxsplit` clamped into `0..=len` (absent: `len`).
@@ -828,4 +830,21 @@ pub(crate) fn fuse_copies(code: &mut [Inst]) {
         }
         i += nf.max(nc).max(1);
     }
+}
+
+/// `dst = spline(basis, x, [count,] knots)` or `splineinverse`: `knots` the whole array
+/// (`len` elements of `comps` floats), `count` the knots to use (absent: `len`).
+#[derive(Clone, Debug)]
+pub struct SplineOp {
+    pub dst: F,
+    pub basis: u32,
+    pub x: F,
+    pub knots: F,
+    pub comps: u32,
+    pub len: u32,
+    pub count: Option<u32>,
+    pub inverse: bool,
+    /// OSL's choice of dual arithmetic: the result carries derivatives and x (or, for
+    /// `spline`, the knots) does too.
+    pub duals: bool,
 }

@@ -42,6 +42,7 @@ mod layout;
 mod lower;
 mod math;
 mod prune;
+mod spline;
 mod strings;
 mod unchecked;
 
