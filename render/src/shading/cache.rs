@@ -26,6 +26,9 @@ const NOT_PARAMETERS: &[&str] = &[
 
 type Master = Result<Arc<OsoFile>, String>;
 
+/// Why a network does not build (one message each), and the warnings found on the way.
+type Broken = (Vec<String>, Vec<String>);
+
 /// What compiling a frame's networks did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ShaderStats {
@@ -112,12 +115,17 @@ impl ShaderCache {
                     }
                     Some(Arc::new(g))
                 }
-                Err(e) => {
+                Err((errors, warnings)) => {
                     stats.failed += 1;
-                    say(format!(
-                        "shader network \"{}\": {e}; the default material is used",
-                        n.root
-                    ));
+                    for w in warnings {
+                        say(format!("shader network \"{}\": {w}", n.root));
+                    }
+                    for e in errors {
+                        say(format!(
+                            "shader network \"{}\": {e}; the default material is used",
+                            n.root
+                        ));
+                    }
                     None
                 }
             };
@@ -137,12 +145,23 @@ impl ShaderCache {
         self.groups.get(&key)?.group.as_ref()
     }
 
-    fn compile(&mut self, n: &NetworkRecord) -> Result<(ShaderGroup, Vec<String>), String> {
+    /// The network's group and its warnings; else why it cannot build (every shader
+    /// without a master, or the group's first error) with the warnings found before.
+    fn compile(&mut self, n: &NetworkRecord) -> Result<(ShaderGroup, Vec<String>), Broken> {
         let mut layers = Vec::with_capacity(n.nodes.len());
         let mut warnings = Vec::new();
+        let mut missing = Vec::new();
         for (i, node) in n.nodes.iter().enumerate() {
             let handle = node.handle.to_string();
-            let master = self.master(&handle, &node.attributes)?;
+            let master = match self.master(&handle, &node.attributes) {
+                Ok(m) => m,
+                Err(e) => {
+                    // The other shaders are still looked at, so that one pass tells every
+                    // problem of the network.
+                    missing.push(e);
+                    continue;
+                }
+            };
             let mut values = Vec::new();
             for (name, attr) in &node.attributes.0 {
                 let name = name.to_string();
@@ -184,6 +203,9 @@ impl ShaderCache {
                 values,
             });
         }
+        if !missing.is_empty() {
+            return Err((missing, warnings));
+        }
         let connections: Vec<ConnectionSpec> = n
             .links
             .iter()
@@ -194,8 +216,10 @@ impl ShaderCache {
                 dst_param: l.to_attr.to_string(),
             })
             .collect();
-        let group = ShaderGroup::build_pruned(&layers, &connections, self.registry.clone())
-            .map_err(|e| e.to_string())?;
+        let group = match ShaderGroup::build_pruned(&layers, &connections, self.registry.clone()) {
+            Ok(g) => g,
+            Err(e) => return Err((vec![e.to_string()], warnings)),
+        };
         warnings.extend(group.warnings().iter().cloned());
         Ok((group, warnings))
     }
