@@ -439,3 +439,160 @@ fn help_and_version() {
         format!("nodal {}\n", env!("CARGO_PKG_VERSION"))
     );
 }
+
+/// One of each problem a render finds only when it prepares its frame: an unknown shader
+/// parameter, a missing shader file, a degenerate face, a geometry type not rendered, an
+/// output layer without a driver. The beauty goes to `out.exr`.
+const RENDER_PROBLEMS: &str = r#"
+Create "cam" "perspectivecamera"
+Connect "cam" "" ".root" "objects"
+Create "scr" "screen"
+SetAttribute "scr" "resolution" "int[2]" 1 [8 8]
+Connect "scr" "" "cam" "screens"
+Create "drv" "outputdriver"
+SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "out.exr"
+Create "ci" "outputlayer"
+SetAttribute "ci" "variablename" "string" 1 "Ci"
+Connect "drv" "" "ci" "outputdrivers"
+Connect "ci" "" "scr" "outputlayers"
+Create "z" "outputlayer"
+SetAttribute "z" "variablename" "string" 1 "z"
+Connect "z" "" "scr" "outputlayers"
+Create "m" "mesh"
+SetAttribute "m" "nvertices" "int" 2 [3 3] "P" "point" 6 [ -1 -1 -5  1 -1 -5  0 1 -5  0 0 -5  0 0 -5  0 0 -5 ]
+Connect "m" "" ".root" "objects"
+Create "s" "shader"
+SetAttribute "s" "shaderfilename" "string" 1 "emitter" "nosuchparameter" "float" 1 1
+Create "a" "attributes"
+Connect "s" "Ci" "a" "surfaceshader"
+Connect "a" "" "m" "geometryattributes"
+Create "m2" "mesh"
+SetAttribute "m2" "nvertices" "int" 1 3 "P" "point" 3 [ -1 -1 -6  1 -1 -6  0 1 -6 ]
+Connect "m2" "" ".root" "objects"
+Create "s2" "shader"
+SetAttribute "s2" "shaderfilename" "string" 1 "no/such/shader.oso"
+Create "a2" "attributes"
+Connect "s2" "Ci" "a2" "surfaceshader"
+Connect "a2" "" "m2" "geometryattributes"
+Create "c" "curves"
+SetAttribute "c" "nvertices" "int" 1 4 "P" "point" 4 [ 0 0 -5  1 1 -5  2 2 -5  3 3 -5 ]
+Connect "c" "" ".root" "objects"
+"#;
+
+/// The warning lines of `stderr`, sorted.
+fn warning_lines(stderr: &[u8]) -> Vec<String> {
+    let mut w: Vec<String> = (text(stderr).lines())
+        .filter(|l| l.contains("warning: ") || l.contains("error: "))
+        .map(str::to_owned)
+        .collect();
+    w.sort();
+    w
+}
+
+#[test]
+fn check_reports_what_a_render_finds_once_each_and_writes_nothing() {
+    let dir = scratch("check_render_problems");
+    let scene = write(&dir, "scene.nsi", RENDER_PROBLEMS.as_bytes());
+    let o = nodal_in(Some(&dir), &["check", &scene], None);
+    assert_eq!(status(&o), 0, "{}", text(&o.stderr));
+    let check = warning_lines(&o.stderr);
+    for word in [
+        "shader \"s\" (emitter) has no parameter \"nosuchparameter\"",
+        "cannot find \"no/such/shader.oso\"",
+        "mesh \"m\": 1 degenerate face(s) dropped",
+        "curves \"c\": this geometry type is not rendered yet",
+        "outputlayer \"z\" of camera \".root > cam\" through screen \"scr\" has no output driver",
+    ] {
+        assert_eq!(
+            check.iter().filter(|l| l.contains(word)).count(),
+            1,
+            "{word:?} once in {check:#?}"
+        );
+    }
+    // Scene-level: no file, line or column.
+    assert!(check.iter().all(|l| l.starts_with("warning: ")), "{check:#?}");
+    assert_eq!(check.len(), 5, "{check:#?}");
+    assert_eq!(
+        text(&o.stdout),
+        "1 file, 33 commands: 0 errors, 5 warnings\n"
+    );
+    assert!(!dir.join("out.exr").exists(), "check wrote the driver's file");
+    // A render says the same, and does write the file.
+    let o = nodal_in(Some(&dir), &["render", &scene], None);
+    assert_eq!(status(&o), 0, "{}", text(&o.stderr));
+    assert_eq!(warning_lines(&o.stderr), check);
+    assert!(dir.join("out.exr").exists());
+}
+
+#[test]
+fn check_counts_stream_and_scene_problems_together() {
+    let o = nodal(
+        &["check", "-"],
+        Some(
+            b"Frob\nCreate \"c\" \"curves\"\nSetAttribute \"c\" \"nvertices\" \"int\" 1 4 \
+              \"P\" \"point\" 4 [ 0 0 0  1 1 1  2 2 2  3 3 3 ]\nConnect \"c\" \"\" \".root\" \"objects\"\n",
+        ),
+    );
+    assert_eq!(status(&o), 1);
+    let err = text(&o.stderr);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(lines[0].starts_with("<stdin>:1:1: error: "), "{err}");
+    assert_eq!(
+        lines[1],
+        "warning: curves \"c\": this geometry type is not rendered yet"
+    );
+    assert_eq!(text(&o.stdout), "1 file, 3 commands: 1 error, 1 warning\n");
+}
+
+#[test]
+fn check_reports_every_problem_of_a_shader_network() {
+    // Two shaders without a master and a parameter the other has not: all three said,
+    // not only the first.
+    let o = nodal(
+        &["check", "-"],
+        Some(
+            b"Create \"s\" \"shader\"\nSetAttribute \"s\" \"shaderfilename\" \"string\" 1 \"emitter\" \
+              \"nosuchparameter\" \"float\" 1 1\n\
+              Create \"g1\" \"shader\"\nSetAttribute \"g1\" \"shaderfilename\" \"string\" 1 \"no/such/one.oso\"\n\
+              Create \"g2\" \"shader\"\nSetAttribute \"g2\" \"shaderfilename\" \"string\" 1 \"no/such/two.oso\"\n\
+              Connect \"g1\" \"Cout\" \"s\" \"Cs\"\nConnect \"g2\" \"Cout\" \"s\" \"power\"\n\
+              Create \"a\" \"attributes\"\nConnect \"s\" \"Ci\" \"a\" \"surfaceshader\"\n\
+              Create \"m\" \"mesh\"\nSetAttribute \"m\" \"nvertices\" \"int\" 1 3 \
+              \"P\" \"point\" 3 [ 0 0 0  1 0 0  0 1 0 ]\n\
+              Connect \"a\" \"\" \"m\" \"geometryattributes\"\nConnect \"m\" \"\" \".root\" \"objects\"\n",
+        ),
+    );
+    assert_eq!(status(&o), 0);
+    let w = warning_lines(&o.stderr);
+    assert_eq!(w.len(), 3, "{w:#?}");
+    for word in [
+        "no parameter \"nosuchparameter\"",
+        "no/such/one.oso",
+        "no/such/two.oso",
+    ] {
+        assert_eq!(w.iter().filter(|l| l.contains(word)).count(), 1, "{w:#?}");
+    }
+    assert!(
+        w.iter().all(|l| l.starts_with("warning: shader network \"s\": ")),
+        "{w:#?}"
+    );
+}
+
+#[test]
+fn check_of_the_example_is_clean_and_writes_no_image() {
+    // From the repository, where the example's shader paths lead; its driver writes
+    // `cubes.exr` there.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let image = root.join("cubes.exr");
+    let before = std::fs::metadata(&image).and_then(|m| m.modified()).ok();
+    let o = nodal_in(Some(root), &["check", EXAMPLE], None);
+    assert_eq!(status(&o), 0, "{}", text(&o.stderr));
+    assert!(o.stderr.is_empty(), "{}", text(&o.stderr));
+    assert_eq!(
+        text(&o.stdout),
+        "1 file, 61 commands: 0 errors, 0 warnings\n"
+    );
+    let after = std::fs::metadata(&image).and_then(|m| m.modified()).ok();
+    assert_eq!(before, after, "check wrote {}", image.display());
+}

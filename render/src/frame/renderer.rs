@@ -217,7 +217,25 @@ pub struct Renderer {
     spaces: crate::shading::Spaces,
     /// The snapshot the shading tables were made for.
     shaded_generation: Option<u64>,
+    /// A check's renderer ([`Renderer::check`]): geometries get stand-in BLAS of a few
+    /// triangles, enough for the TLAS to accept or reject their instances as a render's
+    /// would, without building the whole BVH; every shader network is compiled, and a
+    /// scene without views is no problem (a check may be of a part of a scene).
+    checking: bool,
 }
+
+/// What a frame decides before its buckets, the same for a render and a check: options,
+/// views (drivers made, none opened), whether a layer shades.
+struct FramePlan {
+    options: RenderOptions,
+    views: Vec<(ViewSetup, bool)>,
+    shades: bool,
+    settings: crate::trace::TraceSettings,
+}
+
+/// Triangles of a check's stand-in BLAS: the first of the mesh's, or all of them when
+/// none of those is traceable, so the stand-in is empty exactly when the mesh's BLAS is.
+const STAND_IN_TRIANGLES: usize = 16;
 
 impl Default for Renderer {
     fn default() -> Renderer {
@@ -265,6 +283,7 @@ impl Renderer {
             lights: crate::trace::LightSet::default(),
             spaces: crate::shading::Spaces::default(),
             shaded_generation: None,
+            checking: false,
         }
     }
 
@@ -439,36 +458,21 @@ impl Renderer {
                     // Same topology: keep the old triangles (a moved concave face must not
                     // change its triangulation under a refit) and refit.
                     prepared.mesh = s.prepared.mesh.clone();
-                    let refit = self
-                        .scene
-                        .geometry_mut(slot)
+                    let refit = (self.scene.geometry_mut(slot))
+                        .filter(|_| !self.checking)
                         .map(|b| b.refit(&prepared.positions));
                     match refit {
                         Some(Ok(_)) => out.blas_refit += 1,
                         _ => {
-                            self.scene.set_geometry(
-                                slot,
-                                Some(Arc::new(Blas::from_mesh(
-                                    &prepared.positions,
-                                    &prepared.mesh,
-                                    quality,
-                                ))),
-                            );
-                            out.blas_built += 1;
+                            let blas = self.blas(&prepared, quality, out);
+                            self.scene.set_geometry(slot, Some(blas));
                         }
                     }
                 }
             }
             _ => {
-                self.scene.set_geometry(
-                    slot,
-                    Some(Arc::new(Blas::from_mesh(
-                        &prepared.positions,
-                        &prepared.mesh,
-                        quality,
-                    ))),
-                );
-                out.blas_built += 1;
+                let blas = self.blas(&prepared, quality, out);
+                self.scene.set_geometry(slot, Some(blas));
             }
         }
         let prepared = Arc::new(prepared);
@@ -483,6 +487,20 @@ impl Renderer {
             },
         );
         Some((slot, prepared))
+    }
+
+    /// The BLAS of a prepared geometry; a check's stand-in one ([`STAND_IN_TRIANGLES`]).
+    fn blas(&self, prepared: &Prepared, quality: BuildQuality, out: &mut FrameReport) -> Arc<Blas> {
+        let all = &prepared.mesh.triangles;
+        if self.checking {
+            let few = &all[..all.len().min(STAND_IN_TRIANGLES)];
+            let blas = Blas::build(&prepared.positions, few, quality);
+            if blas.bounds().is_some() || few.len() == all.len() {
+                return Arc::new(blas);
+            }
+        }
+        out.blas_built += 1;
+        Arc::new(Blas::build(&prepared.positions, all, quality))
     }
 
     fn instance_info(
@@ -641,35 +659,22 @@ impl Renderer {
         stats
     }
 
-    /// Renders every view of `snap` into its drivers. `progress(done, total)` is called as
-    /// buckets finish.
-    pub fn render(
+    /// Everything a frame does before its buckets, each problem said once: `.global`
+    /// options, geometry (BLAS and TLAS), views (drivers made but not opened), shader
+    /// networks compiled when a layer shades (always in a check), layers of unknown
+    /// variables.
+    fn plan(
         &mut self,
         snap: &RenderSnapshot,
         report: &dyn Report,
-        progress: Option<&(dyn Fn(u64, u64) + Sync)>,
-    ) -> FrameReport {
-        self.render_controlled(snap, report, progress, &FrameControl::new())
-    }
-
-    /// [`Renderer::render`] that another thread can stop or suspend through `control`
-    /// between buckets. A stopped frame still finishes its drivers (unrendered buckets
-    /// are left empty) and sets [`FrameReport::stopped`].
-    pub fn render_controlled(
-        &mut self,
-        snap: &RenderSnapshot,
-        report: &dyn Report,
-        progress: Option<&(dyn Fn(u64, u64) + Sync)>,
-        control: &FrameControl,
-    ) -> FrameReport {
-        let mut out = FrameReport::default();
+        out: &mut FrameReport,
+    ) -> FramePlan {
         let mut warnings = Vec::new();
         let options = RenderOptions::decode(&snap.global, &mut |w| warnings.push(w));
         for w in warnings {
             self.say(report, Level::Warning, Code::RENDER_SETUP, w);
         }
-        self.update(snap, options.bvh_quality, report, &mut out);
-        let progress = progress.filter(|_| options.progress);
+        self.update(snap, options.bvh_quality, report, out);
         let mut views = Vec::new();
         for v in &snap.views {
             let mut warnings = Vec::new();
@@ -694,7 +699,7 @@ impl Renderer {
                 ),
             );
         }
-        if snap.views.is_empty() {
+        if snap.views.is_empty() && !self.checking {
             self.say(
                 report,
                 Level::Warning,
@@ -703,6 +708,113 @@ impl Renderer {
                     .into(),
             );
         }
+        let shades = views
+            .iter()
+            .any(|(v, _)| v.layers.iter().any(|l| LayerSource::of(l).shades()));
+        let settings = crate::trace::TraceSettings::decode(&snap.global);
+        if shades || self.checking {
+            out.shaders = self.prepare_shading(snap, report, &settings);
+        }
+        for (view, _) in &views {
+            for l in &view.layers {
+                if LayerSource::of(l) == LayerSource::Unknown {
+                    self.say(
+                        report,
+                        Level::Warning,
+                        Code::RENDER_UNSUPPORTED,
+                        format!(
+                            "output layer \"{}\" of {}: unknown built-in variable \"{}\"; \
+                             it renders black",
+                            l.name, view.name, l.variable_name
+                        ),
+                    );
+                }
+            }
+        }
+        FramePlan {
+            options,
+            views,
+            shades,
+            settings,
+        }
+    }
+
+    /// Checks `snap` as [`Renderer::render`] would render it, without rendering: every
+    /// problem a frame's preparation finds (options, geometry, time samples, views and
+    /// their output chains, shader networks, light sets) goes to `report` with a render's
+    /// text, once each. No output driver is opened, so no file is written, and the BVHs
+    /// are stand-ins of a few triangles per geometry (the TLAS over them still rejects
+    /// the instances a render would). Unlike a render, it compiles every shader network
+    /// even when no layer shades, and a scene without a view (a part of a scene) is not
+    /// warned about. What only tracing finds (shaders' messages at shades, non-finite
+    /// samples) and what only opening finds (a driver's file that cannot be created, a
+    /// film too large to allocate) is not said.
+    pub fn check(snap: &RenderSnapshot, report: &dyn Report) -> FrameReport {
+        let mut r = Renderer::new();
+        r.checking = true;
+        let mut out = FrameReport::default();
+        let plan = r.plan(snap, report, &mut out);
+        let log = FrameLog::default();
+        for (view, _) in &plan.views {
+            r.light_groups(&view.lightsets, plan.shades, &log);
+        }
+        log.flush(report);
+        out
+    }
+
+    /// The light groups of a view's layers (`lightset`s), problems to `log`; none when
+    /// nothing shades.
+    fn light_groups(
+        &self,
+        lightsets: &[Vec<String>],
+        shades: bool,
+        log: &FrameLog,
+    ) -> (crate::trace::LightGroups, Vec<Option<usize>>) {
+        if !shades {
+            return (
+                crate::trace::LightGroups::default(),
+                vec![None; lightsets.len()],
+            );
+        }
+        super::shading::light_groups(
+            lightsets,
+            &self.shade_instances,
+            &self.lights.envs,
+            &mut |w| {
+                crate::shading::ShaderLog::log(log, nodal_shadevm::vm::MessageKind::Warning, &w)
+            },
+        )
+    }
+
+    /// Renders every view of `snap` into its drivers. `progress(done, total)` is called as
+    /// buckets finish.
+    pub fn render(
+        &mut self,
+        snap: &RenderSnapshot,
+        report: &dyn Report,
+        progress: Option<&(dyn Fn(u64, u64) + Sync)>,
+    ) -> FrameReport {
+        self.render_controlled(snap, report, progress, &FrameControl::new())
+    }
+
+    /// [`Renderer::render`] that another thread can stop or suspend through `control`
+    /// between buckets. A stopped frame still finishes its drivers (unrendered buckets
+    /// are left empty) and sets [`FrameReport::stopped`].
+    pub fn render_controlled(
+        &mut self,
+        snap: &RenderSnapshot,
+        report: &dyn Report,
+        progress: Option<&(dyn Fn(u64, u64) + Sync)>,
+        control: &FrameControl,
+    ) -> FrameReport {
+        let mut out = FrameReport::default();
+        let FramePlan {
+            options,
+            views,
+            shades,
+            settings,
+        } = self.plan(snap, report, &mut out);
+        let progress = progress.filter(|_| options.progress);
         // The pool lives across frames: starting threads for every frame of an
         // interactive session would cost more than a small frame.
         let cached = self
@@ -742,32 +854,12 @@ impl Renderer {
                     * passes.len()) as u64
             })
             .sum();
-        let shades = views
-            .iter()
-            .any(|(v, _)| v.layers.iter().any(|l| LayerSource::of(l).shades()));
         let log = FrameLog::default();
-        let settings = crate::trace::TraceSettings::decode(&snap.global);
-        if shades {
-            out.shaders = self.prepare_shading(snap, report, &settings);
-        }
         let discarded = AtomicU64::new(0);
         let done = AtomicU64::new(0);
         let started = std::time::Instant::now();
         for (view, static_pattern) in views {
             let seed = frame_seed(control.frame().unwrap_or(options.frame), static_pattern);
-            for l in &view.layers {
-                if LayerSource::of(l) == LayerSource::Unknown {
-                    self.say(
-                        report,
-                        Level::Warning,
-                        Code::RENDER_UNSUPPORTED,
-                        format!(
-                            "output layer \"{}\" of {}: unknown built-in variable \"{}\"; it renders black",
-                            l.name, view.name, l.variable_name
-                        ),
-                    );
-                }
-            }
             if control.is_stopped() {
                 break;
             }
@@ -1057,25 +1149,7 @@ impl Renderer {
             .into_iter()
             .filter_map(|n| Some((n, camera.space_to_world(n)?.as_mat4())))
             .collect();
-        let (groups, layer_groups) = if frame.on {
-            super::shading::light_groups(
-                &lightsets,
-                &self.shade_instances,
-                &self.lights.envs,
-                &mut |w| {
-                    crate::shading::ShaderLog::log(
-                        frame.log,
-                        nodal_shadevm::vm::MessageKind::Warning,
-                        &w,
-                    )
-                },
-            )
-        } else {
-            (
-                crate::trace::LightGroups::default(),
-                vec![None; layers.len()],
-            )
-        };
+        let (groups, layer_groups) = self.light_groups(&lightsets, frame.on, frame.log);
         let shading = frame.on.then(|| crate::trace::ShadingScene {
             groups: &groups,
             accel: &self.scene,
