@@ -510,13 +510,19 @@ fn check_reports_what_a_render_finds_once_each_and_writes_nothing() {
         );
     }
     // Scene-level: no file, line or column.
-    assert!(check.iter().all(|l| l.starts_with("warning: ")), "{check:#?}");
+    assert!(
+        check.iter().all(|l| l.starts_with("warning: ")),
+        "{check:#?}"
+    );
     assert_eq!(check.len(), 5, "{check:#?}");
     assert_eq!(
         text(&o.stdout),
         "1 file, 33 commands: 0 errors, 5 warnings\n"
     );
-    assert!(!dir.join("out.exr").exists(), "check wrote the driver's file");
+    assert!(
+        !dir.join("out.exr").exists(),
+        "check wrote the driver's file"
+    );
     // A render says the same, and does write the file.
     let o = nodal_in(Some(&dir), &["render", &scene], None);
     assert_eq!(status(&o), 0, "{}", text(&o.stderr));
@@ -574,7 +580,8 @@ fn check_reports_every_problem_of_a_shader_network() {
         assert_eq!(w.iter().filter(|l| l.contains(word)).count(), 1, "{w:#?}");
     }
     assert!(
-        w.iter().all(|l| l.starts_with("warning: shader network \"s\": ")),
+        w.iter()
+            .all(|l| l.starts_with("warning: shader network \"s\": ")),
         "{w:#?}"
     );
 }
@@ -595,4 +602,35 @@ fn check_of_the_example_is_clean_and_writes_no_image() {
     );
     let after = std::fs::metadata(&image).and_then(|m| m.modified()).ok();
     assert_eq!(before, after, "check wrote {}", image.display());
+}
+
+/// A scene file read by `check`, `inspect` or `render` is read as `Evaluate` reads one
+/// (as `renderdl FILE` does): `${NSIDIR}` in its strings is its own directory, whatever the
+/// working directory; `cat` keeps the text as written.
+#[test]
+fn nsidir_in_a_scene_file_is_its_directory() {
+    let dir = scratch("nsidir");
+    let shaders = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/shaders/matte.oso");
+    std::fs::copy(shaders, dir.join("matte.oso")).expect("copy a shader");
+    let scene = b"Create \"s\" \"shader\"\n\
+SetAttribute \"s\" \"shaderfilename\" \"string\" 1 \"${NSIDIR}/matte.oso\"\n\
+Create \"a\" \"attributes\"\nConnect \"s\" \"Ci\" \"a\" \"surfaceshader\"\n\
+Create \"m\" \"mesh\"\nSetAttribute \"m\" \"nvertices\" \"int\" 1 3 \"P\" \"point\" 3 [0 0 -5 1 0 -5 0 1 -5]\n\
+Connect \"m\" \"\" \".root\" \"objects\"\nConnect \"a\" \"\" \"m\" \"geometryattributes\"\n";
+    let file = write(&dir, "scene.nsi", scene);
+    // From another directory: the shader is found next to the scene.
+    let elsewhere = scratch("nsidir-cwd");
+    let o = nodal_in(Some(&elsewhere), &["check", &file], None);
+    assert_eq!(status(&o), 0, "{}", text(&o.stderr));
+    assert_eq!(text(&o.stderr), "");
+    // Without the shader there, the warning names the expanded path.
+    std::fs::remove_file(dir.join("matte.oso")).expect("remove the shader");
+    let o = nodal_in(Some(&elsewhere), &["check", &file], None);
+    let err = text(&o.stderr);
+    assert!(
+        err.contains(&format!("{}/matte.oso", dir.display())),
+        "{err}"
+    );
+    let o = nodal(&["cat", &file], None);
+    assert!(text(&o.stdout).contains("\"${NSIDIR}/matte.oso\""));
 }

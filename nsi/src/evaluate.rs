@@ -54,6 +54,33 @@ pub fn evaluate(
     .run(args, origin);
 }
 
+/// A sink for a stream file read as `Evaluate` reads one (as `renderdl FILE` does): its
+/// strings' `${NSIDIR}` is the file's directory. Streams that are no file (`<stdin>`)
+/// pass through unchanged.
+pub struct NsidirSink<'a> {
+    dir: Option<Vec<u8>>,
+    sink: &'a mut dyn CommandSink,
+}
+
+impl<'a> NsidirSink<'a> {
+    /// For the stream named `source` (a path, or `<stdin>`).
+    pub fn new(source: &str, sink: &'a mut dyn CommandSink) -> NsidirSink<'a> {
+        NsidirSink {
+            dir: directory_of(source),
+            sink,
+        }
+    }
+}
+
+impl CommandSink for NsidirSink<'_> {
+    fn command(&mut self, mut command: Command, origin: Option<&Location>) {
+        if let Some(dir) = &self.dir {
+            replace_nsidir_in(&mut command, dir);
+        }
+        self.sink.command(command, origin);
+    }
+}
+
 /// One stream being read, for the include chain.
 struct Frame {
     name: String,

@@ -5,6 +5,7 @@ use super::io::{StderrReport, open_input, plural};
 use indicatif::{ProgressBar, ProgressStyle};
 use nodal_engine::Engine;
 use nodal_nsi::ascii::read_stream;
+use nodal_nsi::evaluate::NsidirSink;
 use nodal_nsi::{Command, CommandSink, Location, arg::find};
 use nodal_render::frame::Renderer;
 use std::path::PathBuf;
@@ -84,7 +85,10 @@ pub fn run(args: &Args) -> u8 {
     let mut commands = 0;
     for path in &args.files {
         match open_input(path) {
-            Ok((src, name)) => commands += read_stream(src, &name, &mut frames, &*report).commands,
+            Ok((src, name)) => {
+                let mut sink = NsidirSink::new(&name, &mut frames);
+                commands += read_stream(src, &name, &mut sink, &*report).commands;
+            }
             Err(e) => report.file_error(&path.display().to_string(), format!("cannot open: {e}")),
         }
     }

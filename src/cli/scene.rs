@@ -3,6 +3,7 @@
 use super::io::{StderrReport, open_input, plural};
 use nodal_engine::Engine;
 use nodal_nsi::ascii::read_stream;
+use nodal_nsi::evaluate::NsidirSink;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -43,7 +44,8 @@ pub fn load(files: &[PathBuf]) -> (Applied, Engine) {
     for path in files {
         match open_input(path) {
             Ok((src, name)) => {
-                commands += read_stream(src, &name, &mut engine, &*report).commands;
+                let mut sink = NsidirSink::new(&name, &mut engine);
+                commands += read_stream(src, &name, &mut sink, &*report).commands;
             }
             Err(e) => report.file_error(&path.display().to_string(), format!("cannot open: {e}")),
         }
