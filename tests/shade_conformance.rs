@@ -144,3 +144,62 @@ fn splines_and_their_inverse() {
     assert!(out.starts_with("fs 3 3.375 3.16667 3.125 3 3\n"), "{out}");
     assert!(out.contains("\ninv 0.183333 "), "{out}");
 }
+
+#[test]
+fn gettextureinfo_of_a_written_exr_and_a_missing_file() {
+    use exr::prelude::*;
+    // 5×3 RGBA at (1, 2) in an 8×6 display window; R = x, G = y, B = x·y, A = 0.5, whose
+    // means are 2, 1, 2 and 0.5 (see shadevm/tests/vm_conformance.rs).
+    let dir = std::env::temp_dir().join(format!("nodal-shade-texinfo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("info.exr");
+    let channels: Vec<AnyChannel<FlatSamples>> = ["R", "G", "B", "A"]
+        .iter()
+        .enumerate()
+        .map(|(c, name)| {
+            let v = (0..15)
+                .map(|i| {
+                    let (x, y) = ((i % 5) as f32, (i / 5) as f32);
+                    [x, y, x * y, 0.5][c]
+                })
+                .collect();
+            AnyChannel::new(*name, FlatSamples::F32(v))
+        })
+        .collect();
+    let mut attrs = LayerAttributes::named("");
+    attrs.layer_position = Vec2(1, 2);
+    let layer = Layer::new(
+        (5, 3),
+        attrs,
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(channels.into()),
+    );
+    let window = IntegerBounds::new((0, 0), (8, 6));
+    Image::new(ImageAttributes::new(window), layer)
+        .write()
+        .to_file(&path)
+        .unwrap();
+    let file = path.to_str().unwrap();
+    let (out, err, code) = shade(&["--param", "filename", file, "vm_texinfo"]);
+    assert_eq!((code, err.as_str()), (0, ""));
+    assert_eq!(
+        out,
+        "ok 1 1 1 1 1 1 1 1 1 0 0 1\n\
+         exists 1 res 5 3 1 channels 4 type Plain Texture wrong 1\n\
+         data 1 2 5 4 display 0 0 7 5\navg 2 1 2 alpha 0.5\n\n"
+    );
+    // The default file name does not exist: only "exists" is answered (with 0).
+    let (out, err, code) = shade(&["vm_texinfo"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.starts_with("ok 1 0 0 0 0 0 0 0 0 0 0 1\nexists 0 res -1 -1 -1 channels -1"),
+        "{out}"
+    );
+    assert!(
+        err.contains(
+            "[RendererServices::get_texture_info] Invalid image file \"no-such-file.exr\""
+        ),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -733,3 +733,46 @@ fn texture_system_is_send_and_sync() {
     fn assert_send_sync<T: Send + Sync>() {}
     assert_send_sync::<TextureSystem>();
 }
+
+#[test]
+fn texture_info_names_and_types() {
+    use nodal_shadevm::texture::InfoDest;
+    let dir = temp_dir();
+    let p = dir.join("info.exr");
+    write_exr(&p, 3, 2, &["R", "G", "B"], code);
+    let ts = TextureSystem::new(1 << 20);
+    let path = path_str(&p);
+    let ints = |name: &str, n: usize| {
+        let mut d = vec![-1; n];
+        let ok = ts.texture_info(path, name, InfoDest::Int(&mut d)).unwrap();
+        (ok, d)
+    };
+    // A data window at the origin equal to the display window; int[6] puts z = 0 between.
+    assert_eq!(ints("datawindow", 6), (true, vec![0, 0, 0, 2, 1, 0]));
+    assert_eq!(ints("displaywindow", 4), (true, vec![0, 0, 2, 1]));
+    assert_eq!(ints("subimages", 1), (true, vec![1]));
+    assert_eq!(ints("channels", 1), (true, vec![3]));
+    // Wrong sizes are not answered and leave the destination alone.
+    assert_eq!(ints("datawindow", 5), (false, vec![-1; 5]));
+    assert_eq!(ints("channels", 2), (false, vec![-1; 2]));
+    let mut s = String::new();
+    assert!(
+        ts.texture_info(path, "textureformat", InfoDest::Str(&mut s))
+            .unwrap()
+    );
+    assert_eq!(s, "Plain Texture");
+    let mut f = [0.0f32; 1];
+    assert!(
+        !ts.texture_info(path, "channels", InfoDest::Float(&mut f))
+            .unwrap()
+    );
+    // A missing file: "exists" is 0 without an error, anything else is the error.
+    let missing = dir.join("missing.exr");
+    let mut e = [7];
+    let ok = ts.texture_info(path_str(&missing), "exists", InfoDest::Int(&mut e));
+    assert_eq!((ok, e), (Ok(true), [0]));
+    let err = ts
+        .texture_info(path_str(&missing), "channels", InfoDest::Int(&mut e))
+        .unwrap_err();
+    assert_eq!(err.path, path_str(&missing));
+}

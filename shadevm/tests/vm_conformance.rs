@@ -308,3 +308,98 @@ fn splines_and_their_inverse() {
     // 4P2 − P3) + 3(−P0 + 3P1 − 3P2 + P3)) · 4 segments · 1/3 = −4/3.
     close(&floats(&ctx, &g, 0, "ds")[..2], &[5.0, -4.0 / 3.0], 1e-5);
 }
+
+fn texinfo_dir() -> std::path::PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let n = N.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("nodal-texinfo-{}-{n}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `gettextureinfo()` answers OIIO's data names when the destination has their type:
+/// resolution int[2] / int[3], channels, type "Plain Texture", the data and display
+/// windows as inclusive bounds, the average colour and alpha (the image mean); an unknown
+/// name or a mismatched type gives 0 and leaves the destination alone. A missing file
+/// answers "exists" with 0 (result 1, no error) and every other name with 0 and an error.
+#[test]
+fn gettextureinfo_answers_for_exr_files() {
+    let dir = texinfo_dir();
+    let path = dir.join("info.exr");
+    // 5×3 pixels at (1, 2) in an 8×6 display window; R = x, G = y, B = x·y, A = 0.5:
+    // means 2, 1, 2·1 (x and y independent over the grid), 0.5.
+    write_exr(
+        &path,
+        (5, 3),
+        (1, 2),
+        ((0, 0), (8, 6)),
+        &["R", "G", "B", "A"],
+        |x, y, c| [x as f32, y as f32, (x * y) as f32, 0.5][c],
+    );
+    let file = path.to_str().unwrap().to_string();
+    let g = single(
+        "vm_texinfo",
+        vec![("filename", nodal_shadevm::vm::ParamValue::Str(vec![file]))],
+    );
+    let (ctx, svc) = shade_textured(&g, &grid(0, 0, 2, 2));
+    assert_eq!(
+        ints(&ctx, &g, 0, "ok"),
+        [1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 1]
+    );
+    assert_eq!(ints(&ctx, &g, 0, "res"), [5, 3]);
+    assert_eq!(ints(&ctx, &g, 0, "res3"), [5, 3, 1]);
+    assert_eq!(ints(&ctx, &g, 0, "data"), [1, 2, 5, 4]);
+    assert_eq!(ints(&ctx, &g, 0, "display"), [0, 0, 7, 5]);
+    close(&floats(&ctx, &g, 0, "avg"), &[2.0, 1.0, 2.0], 1e-6);
+    close(&floats(&ctx, &g, 0, "alpha"), &[0.5], 1e-6);
+    assert_eq!(
+        svc.base.out(),
+        "ok 1 1 1 1 1 1 1 1 1 0 0 1\n\
+         exists 1 res 5 3 1 channels 4 type Plain Texture wrong 1\n\
+         data 1 2 5 4 display 0 0 7 5\navg 2 1 2 alpha 0.5\n"
+    );
+    assert_eq!(svc.base.errors(), "");
+
+    // One channel, no alpha: averagecolor pads with 0; averagealpha is not answered.
+    let grey = dir.join("grey.exr");
+    write_exr(
+        &grey,
+        (2, 2),
+        (0, 0),
+        ((0, 0), (2, 2)),
+        &["Y"],
+        |x, y, _| (x + 2 * y) as f32,
+    );
+    let file = grey.to_str().unwrap().to_string();
+    let g = single(
+        "vm_texinfo",
+        vec![("filename", nodal_shadevm::vm::ParamValue::Str(vec![file]))],
+    );
+    let (ctx, _) = shade_textured(&g, &grid(0, 0, 2, 2));
+    assert_eq!(ints(&ctx, &g, 0, "ok")[7..9], [1, 0]);
+    close(&floats(&ctx, &g, 0, "avg"), &[1.5, 0.0, 0.0], 1e-6);
+    close(&floats(&ctx, &g, 0, "alpha"), &[-1.0], 0.0);
+
+    // A missing file.
+    let g = single("vm_texinfo", vec![]);
+    let (ctx, svc) = shade_textured(&g, &grid(0, 0, 2, 2));
+    assert_eq!(
+        ints(&ctx, &g, 0, "ok"),
+        [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1]
+    );
+    assert_eq!(ints(&ctx, &g, 0, "res"), [-1, -1]);
+    let out = svc.base.out();
+    assert!(
+        out.contains("exists 0 res -1 -1 -1 channels -1 type - wrong 0\n"),
+        "{out}"
+    );
+    let errors = svc.base.errors();
+    let want = "ERROR: [RendererServices::get_texture_info] Invalid image file \
+                \"no-such-file.exr\": cannot read EXR: ";
+    assert!(errors.starts_with(want), "{errors}");
+    assert_eq!(errors.matches("ERROR: ").count(), 10, "{errors}");
+    // Without a texture system every query gives 0.
+    let (ctx, _) = shade(&g, &grid(0, 0, 2, 2));
+    assert_eq!(ints(&ctx, &g, 0, "ok"), [0; 12]);
+}

@@ -185,6 +185,7 @@ pub const SUPPORTED: &[Opcode] = {
         FunctioncallNr,
         Getchar,
         Getmatrix,
+        Gettextureinfo,
         Hash,
         Hashnoise,
         Inversesqrt,

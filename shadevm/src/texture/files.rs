@@ -25,6 +25,9 @@ pub(crate) struct FileInfo {
     pub nlevels: usize,
     pub swrap: Wrap,
     pub twrap: Wrap,
+    /// Inclusive `[xmin, ymin, xmax, ymax]` of the data and display windows.
+    pub data_window: [i32; 4],
+    pub display_window: [i32; 4],
     /// Set when a later re-read (after eviction) fails: the file is then treated as missing
     /// from that point on, with this error, instead of re-trying on every lookup.
     pub broken: OnceLock<TextureError>,
@@ -104,6 +107,8 @@ impl FileTable {
             nlevels: mip::level_sizes(level0.width(), level0.height()).len(),
             swrap: loaded.swrap,
             twrap: loaded.twrap,
+            data_window: loaded.data_window,
+            display_window: loaded.display_window,
             broken: OnceLock::new(),
         };
         Ok((info, mip::build(loaded.level)))

@@ -68,6 +68,14 @@ pub(crate) struct LoadedImage {
     /// From the `wrapmodes` attribute, else [`Wrap::Default`] (which resolves to black).
     pub swrap: Wrap,
     pub twrap: Wrap,
+    /// The data and display windows, inclusive pixel bounds `[xmin, ymin, xmax, ymax]`.
+    pub data_window: [i32; 4],
+    pub display_window: [i32; 4],
+}
+
+/// Inclusive bounds `[xmin, ymin, xmax, ymax]` of a window at `(x, y)` of `w × h` pixels.
+fn bounds(x: i32, y: i32, w: usize, h: usize) -> [i32; 4] {
+    [x, y, x + w as i32 - 1, y + h as i32 - 1]
 }
 
 /// Reads the first valid layer of an EXR at its largest resolution, all channels as `f32`
@@ -152,12 +160,21 @@ pub(crate) fn load_exr(path: &Path) -> Result<LoadedImage, String> {
 
     let level = ImageLevel::new(width, height, nch, data)
         .ok_or_else(|| "inconsistent image buffer".to_string())?;
+    let origin = layer.attributes.layer_position;
+    let display = &image.attributes.display_window;
     Ok(LoadedImage {
         level,
         channel_names,
         alpha_channel,
         swrap,
         twrap,
+        data_window: bounds(origin.x(), origin.y(), width, height),
+        display_window: bounds(
+            display.position.x(),
+            display.position.y(),
+            display.size.x(),
+            display.size.y(),
+        ),
     })
 }
 

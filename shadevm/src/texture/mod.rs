@@ -77,6 +77,14 @@ pub struct TextureStats {
     pub files_failed: usize,
 }
 
+/// Where [`TextureSystem::texture_info`] writes its answer: the destination's type decides
+/// which answers fit (OIIO's `datatype`).
+pub enum InfoDest<'a> {
+    Int(&'a mut [i32]),
+    Float(&'a mut [f32]),
+    Str(&'a mut String),
+}
+
 /// Filtered texture lookups over a shared, memory-bounded cache. `Send + Sync`: one instance
 /// serves every render thread through `&self`.
 pub struct TextureSystem {
@@ -226,6 +234,99 @@ impl TextureSystem {
             *a = buf[nout];
         }
         Ok(())
+    }
+
+    /// OIIO's `get_texture_info` for OSL's `gettextureinfo`: `Ok(true)` when `name` is
+    /// known and `dest` has its type, having written the answer; `Ok(false)` (nothing
+    /// written, no error) otherwise. A file that is missing or cannot be read answers
+    /// "exists" with 0 and every other name with its error. The names:
+    ///
+    /// * `exists` (int): 1 when the file loads;
+    /// * `resolution` (int[2] width, height; int[3] adds depth 1), `channels` (int),
+    ///   `subimages` (int, 1: one layer is read);
+    /// * `type` and `textureformat` (string): "Plain Texture";
+    /// * `datawindow` and `displaywindow` (int[4] `xmin, ymin, xmax, ymax`; int[6] with z
+    ///   0, 0 between);
+    /// * `averagecolor` (floats: the mean of channel c for each of the destination's values,
+    ///   0 past the file's channels), `averagealpha` (float, files with an alpha channel):
+    ///   the coarsest MIP level's texel, which is the image mean.
+    pub fn texture_info(
+        &self,
+        path: &str,
+        name: &str,
+        dest: InfoDest<'_>,
+    ) -> Result<bool, TextureError> {
+        let (info, mut fresh) = self
+            .files
+            .get(path, |info, pyramid| self.publish(info, pyramid));
+        let info = match info {
+            Ok(info) => info,
+            Err(e) => {
+                return match (name, dest) {
+                    ("exists", InfoDest::Int([v])) => {
+                        *v = 0;
+                        Ok(true)
+                    }
+                    _ => Err(e),
+                };
+            }
+        };
+        let window = |w: [i32; 4], d: &mut [i32]| match d.len() {
+            4 => {
+                d.copy_from_slice(&w);
+                true
+            }
+            6 => {
+                d.copy_from_slice(&[w[0], w[1], 0, w[2], w[3], 0]);
+                true
+            }
+            _ => false,
+        };
+        Ok(match (name, dest) {
+            ("exists", InfoDest::Int([v])) => {
+                *v = 1;
+                true
+            }
+            ("resolution", InfoDest::Int(d)) if d.len() == 2 || d.len() == 3 => {
+                d[0] = info.width as i32;
+                d[1] = info.height as i32;
+                if d.len() == 3 {
+                    d[2] = 1;
+                }
+                true
+            }
+            ("channels", InfoDest::Int([v])) => {
+                *v = info.channels as i32;
+                true
+            }
+            ("subimages", InfoDest::Int([v])) => {
+                *v = 1;
+                true
+            }
+            ("type" | "textureformat", InfoDest::Str(s)) => {
+                *s = "Plain Texture".to_string();
+                true
+            }
+            ("datawindow", InfoDest::Int(d)) => window(info.data_window, d),
+            ("displaywindow", InfoDest::Int(d)) => window(info.display_window, d),
+            ("averagecolor", InfoDest::Float(d)) => {
+                let top = self.level(path, &info, info.nlevels - 1, &mut fresh)?;
+                let mean = top.texel(0, 0);
+                for (c, v) in d.iter_mut().enumerate() {
+                    *v = mean.get(c).copied().unwrap_or(0.0);
+                }
+                true
+            }
+            ("averagealpha", InfoDest::Float([v])) => match info.alpha_channel {
+                Some(a) => {
+                    let top = self.level(path, &info, info.nlevels - 1, &mut fresh)?;
+                    *v = top.texel(0, 0)[a];
+                    true
+                }
+                None => false,
+            },
+            _ => false,
+        })
     }
 
     /// Caches the levels of a file just decoded, as far as they fit without evicting.

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use super::build::GroupError;
 use super::inst::{
-    ClosureOp, GetAttr, Inst, Message, NoiseOp, SplineOp, TexOption, TextureOp, Val,
+    ClosureOp, GetAttr, Inst, Message, NoiseOp, SplineOp, TexOption, TextureInfoOp, TextureOp, Val,
 };
 use super::layout::Class;
 use super::lower::Lowerer;
@@ -178,6 +178,23 @@ impl Lowerer<'_> {
             }
             Spline | Splineinverse if (4..=5).contains(&a.len()) => {
                 self.spline(pc, ins.opcode == Splineinverse, &a)
+            }
+            // The s, t of the UDIM form only pick a tile; no UDIM files are read here.
+            Gettextureinfo if a.len() == 4 || a.len() == 6 => {
+                let (file, name) = (a[1], a[a.len() - 2]);
+                let result = self.slot(a[0]);
+                if !self.is_string(file) || !self.is_string(name) || result.class != Class::Int {
+                    return Err(self.err(pc, "needs an int result, a file name and a data name"));
+                }
+                let op = self.origin(pc);
+                self.emit(Inst::TextureInfo(Box::new(TextureInfoOp {
+                    result: result.off,
+                    file: self.slot(file).off,
+                    name: self.slot(name).off,
+                    dest: self.val(a[a.len() - 1]),
+                    op,
+                })));
+                Ok(())
             }
             Getattribute => self.getattribute(pc, &a),
             Texture => self.texture(pc, &a),

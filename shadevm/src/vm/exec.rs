@@ -82,6 +82,7 @@ macro_rules! query_insts {
             | Inst::HashF { .. }
             | Inst::Split { .. }
             | Inst::Spline(_)
+            | Inst::TextureInfo(_)
             | Inst::RayType { .. }
             | Inst::Backfacing { .. }
             | Inst::IsConnected { .. }

@@ -8,7 +8,7 @@ use super::access::{D, get, get3, getd, put_plain, putd};
 use super::build::ShaderGroup;
 use super::exec::ShadingContext;
 use super::globals::{AttrDest, MessageKind, ServicesShim, ShaderGlobals, ray};
-use super::inst::{Inst, Message, NoiseOp, TextureOp, Val};
+use super::inst::{Inst, Message, NoiseOp, TextureInfoOp, TextureOp, Val};
 use super::layout::{F, Regs};
 use super::strings::ShadeStrings;
 use crate::closure::arena::ArgRef;
@@ -153,6 +153,7 @@ impl ShadingContext {
                 let basis = super::spline::basis(name);
                 spline(&mut self.regs, basis, op);
             }
+            Inst::TextureInfo(op) => self.texture_info(g, op, svc),
             Inst::Texture(op) => self.texture(g, op, svc),
             other => unreachable!("instruction {other:?} has no handler"),
         }
@@ -597,6 +598,58 @@ impl ShadingContext {
         if let Some(a) = alpha_out {
             put_plain(&mut self.regs.f, a, 0, alpha);
         }
+    }
+}
+
+impl ShadingContext {
+    fn texture_info(&mut self, g: &ShaderGroup, op: &TextureInfoOp, svc: &ServicesShim<'_>) {
+        use crate::texture::InfoDest;
+        let file = self.string(g, self.regs.s[op.file as usize]).to_string();
+        let name = self.string(g, self.regs.s[op.name as usize]).to_string();
+        let Some(ts) = svc.0.textures() else {
+            self.regs.i[op.result as usize] = 0;
+            return;
+        };
+        let mut text = String::new();
+        let answer = match op.dest {
+            Val::I { off, n } => {
+                let d = &mut self.regs.i[off as usize..(off + n) as usize];
+                ts.texture_info(&file, &name, InfoDest::Int(d))
+            }
+            Val::F { f, .. } => {
+                let d = &mut self.regs.f[f.off as usize..(f.off + f.n) as usize];
+                let r = ts.texture_info(&file, &name, InfoDest::Float(d));
+                if matches!(r, Ok(true)) && f.dstride != 0 {
+                    for k in 0..f.n {
+                        let v = get(&self.regs.f, f, k);
+                        put_plain(&mut self.regs.f, f, k, v);
+                    }
+                }
+                r
+            }
+            Val::S { n: 1, .. } => ts.texture_info(&file, &name, InfoDest::Str(&mut text)),
+            _ => Ok(false),
+        };
+        let ok = match answer {
+            Ok(ok) => ok,
+            Err(e) => {
+                if self.reported.insert(op.op) {
+                    svc.message(
+                        MessageKind::Error,
+                        &format!(
+                            "[RendererServices::get_texture_info] Invalid image file \"{}\": {}",
+                            e.path, e.reason
+                        ),
+                    );
+                }
+                false
+            }
+        };
+        if ok && let Val::S { off, .. } = op.dest {
+            let id = self.intern(g, &text);
+            self.regs.s[off as usize] = id;
+        }
+        self.regs.i[op.result as usize] = ok as i32;
     }
 }
 

@@ -643,6 +643,9 @@ pub enum Inst {
         a: F,
         b: Option<F>,
     },
+    /// `result = gettextureinfo(file, name, dest)`: the texture system's answer of
+    /// `dest`'s type (see `TextureSystem::texture_info`).
+    TextureInfo(Box<TextureInfoOp>),
     /// OSL's `spline` / `splineinverse` (see `spline.rs`).
     Spline(Box<SplineOp>),
     /// `dst = split(s, results[len], sep, maxsplit)`: OIIO's `Strutil::split` (whitespace
@@ -847,4 +850,14 @@ pub struct SplineOp {
     /// OSL's choice of dual arithmetic: the result carries derivatives and x (or, for
     /// `spline`, the knots) does too.
     pub duals: bool,
+}
+
+#[derive(Clone, Debug)]
+pub struct TextureInfoOp {
+    pub result: u32,
+    pub file: u32,
+    pub name: u32,
+    pub dest: Val,
+    /// This op's origin, to report a missing file once.
+    pub op: u32,
 }

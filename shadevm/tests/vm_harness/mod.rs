@@ -208,3 +208,71 @@ pub fn fv(v: &[f32]) -> ParamValue {
 pub fn iv(v: &[i32]) -> ParamValue {
     ParamValue::Int(v.to_vec())
 }
+
+/// [`TestServices`] with a texture system, for the texture queries.
+pub struct TextureServices {
+    pub base: TestServices,
+    pub textures: nodal_shadevm::texture::TextureSystem,
+}
+
+impl Default for TextureServices {
+    fn default() -> Self {
+        Self {
+            base: TestServices::default(),
+            textures: nodal_shadevm::texture::TextureSystem::new(64 << 20),
+        }
+    }
+}
+
+impl Services for TextureServices {
+    fn textures(&self) -> Option<&nodal_shadevm::texture::TextureSystem> {
+        Some(&self.textures)
+    }
+
+    fn message(&self, kind: MessageKind, text: &str) {
+        self.base.message(kind, text)
+    }
+}
+
+/// One shade of `g` at `sg` with a texture system.
+pub fn shade_textured(g: &ShaderGroup, sg: &ShaderGlobals) -> (ShadingContext, TextureServices) {
+    let svc = TextureServices::default();
+    let mut ctx = ShadingContext::new();
+    ctx.execute(g, sg, &svc);
+    (ctx, svc)
+}
+
+/// Writes a float EXR of `w × h` pixels whose data window starts at `origin` inside the
+/// display window `display` (position, size); `f(x, y, c)` gives channel `c` of pixel
+/// (x, y) of the data window.
+pub fn write_exr(
+    path: &std::path::Path,
+    (w, h): (usize, usize),
+    origin: (i32, i32),
+    display: ((i32, i32), (usize, usize)),
+    names: &[&str],
+    f: impl Fn(usize, usize, usize) -> f32,
+) {
+    use exr::prelude::*;
+    let channels: Vec<AnyChannel<FlatSamples>> = names
+        .iter()
+        .enumerate()
+        .map(|(c, name)| {
+            let v = (0..w * h).map(|i| f(i % w, i / w, c)).collect();
+            AnyChannel::new(*name, FlatSamples::F32(v))
+        })
+        .collect();
+    let mut attrs = LayerAttributes::named("");
+    attrs.layer_position = Vec2(origin.0, origin.1);
+    let layer = Layer::new(
+        (w, h),
+        attrs,
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(channels.into()),
+    );
+    let window = IntegerBounds::new(display.0, display.1);
+    Image::new(ImageAttributes::new(window), layer)
+        .write()
+        .to_file(path)
+        .unwrap();
+}
