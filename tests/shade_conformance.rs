@@ -203,3 +203,64 @@ fn gettextureinfo_of_a_written_exr_and_a_missing_file() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn environment_of_a_written_lat_long_map() {
+    use exr::prelude::*;
+    // 8×4 RGB: R = x, G = y, B = x² + y³ (texel (x, y)), z up. Texel (4, 1)'s centre is
+    // azimuth π/8, elevation π/8 (see shadevm/tests/vm_conformance.rs).
+    let dir = std::env::temp_dir().join(format!("nodal-shade-env-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("env.exr");
+    let channels: Vec<AnyChannel<FlatSamples>> = ["R", "G", "B"]
+        .iter()
+        .enumerate()
+        .map(|(c, name)| {
+            let v = (0..32)
+                .map(|i| {
+                    let (x, y) = ((i % 8) as f32, (i / 8) as f32);
+                    [x, y, x * x + y * y * y][c]
+                })
+                .collect();
+            AnyChannel::new(*name, FlatSamples::F32(v))
+        })
+        .collect();
+    let layer = Layer::new(
+        (8, 4),
+        LayerAttributes::named(""),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(channels.into()),
+    );
+    Image::from_layer(layer).write().to_file(&path).unwrap();
+    let a = std::f32::consts::FRAC_PI_8;
+    let r = format!("{},{},{}", a.cos(), a.sin(), a.tan());
+    let (out, err, code) = shade(&[
+        "--param",
+        "filename",
+        path.to_str().unwrap(),
+        "--param:type=vector",
+        "dir",
+        &r,
+        "-o",
+        "closest",
+        "null",
+        "-o",
+        "blurred",
+        "null",
+        "-o",
+        "missing",
+        "null",
+        "--print",
+        "vm_env",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // Texel (4, 1) = (4, 1, 17); a 100-radian blur is the mean (3.5, 1.5, 17.5 + 9);
+    // the missing file gives its missingcolor.
+    assert!(
+        out.contains("closest : 4 1 17\n  blurred : 3.5 1.5 26.5\n  missing : 1 0 1\n"),
+        "{out}"
+    );
+    // The lookup without missingcolor reports the missing file.
+    assert!(err.contains("no-such-env.exr"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -291,8 +291,8 @@ fn opcode_table() {
     assert_eq!(Opcode::from_name("strtof"), Some(Opcode::Stof));
     assert_eq!(Opcode::from_name("strtoi"), Some(Opcode::Stoi));
     assert_eq!(Opcode::from_name("blahblah"), None);
-    assert_eq!(oso::SUPPORTED.len(), 142);
-    assert!(Opcode::Gettextureinfo.is_supported());
+    assert_eq!(oso::SUPPORTED.len(), 143);
+    assert!(Opcode::Gettextureinfo.is_supported() && Opcode::Environment.is_supported());
     assert!(Opcode::Hash.is_supported() && Opcode::Split.is_supported());
     assert!(Opcode::Isconstant.is_supported());
     assert!(Opcode::Printf.is_supported() && Opcode::Error.is_supported());

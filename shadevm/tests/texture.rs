@@ -776,3 +776,26 @@ fn texture_info_names_and_types() {
         .unwrap_err();
     assert_eq!(err.path, path_str(&missing));
 }
+
+#[test]
+fn latlong_directions() {
+    use nodal_shadevm::texture::latlong;
+    // z up: +x is the centre column (s = ½), +y a quarter turn on, +z the top row.
+    let near = |(s, t): (f32, f32), (ws, wt): (f32, f32)| {
+        assert!(close(s, ws) && close(t, wt), "({s}, {t}) vs ({ws}, {wt})")
+    };
+    near(latlong(glam::Vec3::X, false), (0.5, 0.5));
+    near(latlong(glam::Vec3::Y, false), (0.75, 0.5));
+    near(latlong(glam::Vec3::Z, false), (0.5, 0.0));
+    // −ẑ is (−0, −0, −1): atan2(−0, −0) = −π, so s = 0 (as C's atan2f in OIIO).
+    near(latlong(-glam::Vec3::Z, false), (0.0, 1.0));
+    // y up: +z is the centre, −x a quarter turn on, +y the top row.
+    near(latlong(glam::Vec3::Z, true), (0.5, 0.5));
+    near(latlong(-glam::Vec3::X, true), (0.75, 0.5));
+    near(latlong(glam::Vec3::Y, true), (0.5, 0.0));
+    // An elevation of π/4 is a quarter of the way down from the top.
+    near(latlong(glam::Vec3::new(1.0, 0.0, 1.0), false), (0.5, 0.25));
+    // Zero and NaN directions: atan2(0, 0) = 0 gives the centre; NaN becomes 0.
+    near(latlong(glam::Vec3::ZERO, false), (0.5, 0.5));
+    near(latlong(glam::Vec3::NAN, false), (0.0, 0.0));
+}

@@ -403,3 +403,135 @@ fn gettextureinfo_answers_for_exr_files() {
     let (ctx, _) = shade(&g, &grid(0, 0, 2, 2));
     assert_eq!(ints(&ctx, &g, 0, "ok"), [0; 12]);
 }
+
+/// `environment()` reads every file as a lat-long map, as OIIO does: z up,
+/// s = atan2(y, x)/2π + ½, t = ½ − atan2(z, hypot(x, y))/π (with `oiio:updirection` "y":
+/// s = atan2(−x, z)/2π + ½, t = ½ − atan2(y, hypot(z, −x))/π), s periodic and t clamped;
+/// the filter is the angle between R and R + dR (width, blur in radians), a radian being
+/// height/π texels, filtered as `texture()` filters; missing files as `texture()`.
+#[test]
+fn environment_lat_long_lookups() {
+    use nodal_shadevm::texture::{Interp, TextureOpt, TextureSystem, Wrap};
+    use std::f32::consts::PI;
+    let dir = texinfo_dir();
+    // 8×4 RGBA: R = x, G = y, B = x² + y³, A = 0.5 + x/100 (texel (x, y)).
+    let texel = |x: usize, y: usize| {
+        let (x, y) = (x as f32, y as f32);
+        [x, y, x * x + y * y * y, 0.5 + x / 100.0]
+    };
+    let names = ["R", "G", "B", "A"];
+    let zup = dir.join("zup.exr");
+    write_exr(&zup, (8, 4), (0, 0), ((0, 0), (8, 4)), &names, |x, y, c| {
+        texel(x, y)[c]
+    });
+    let yup = dir.join("yup.exr");
+    write_exr_text(
+        &yup,
+        (8, 4),
+        (0, 0),
+        ((0, 0), (8, 4)),
+        &names,
+        &[("oiio:updirection", "y")],
+        |x, y, c| texel(x, y)[c],
+    );
+    let (a, b) = ((PI / 8.0).cos(), (PI / 8.0).sin());
+    let e = (PI / 8.0).tan();
+    let run = |file: &std::path::Path,
+               dir: [f32; 3],
+               more: Vec<(&str, nodal_shadevm::vm::ParamValue)>| {
+        let mut v = vec![
+            (
+                "filename",
+                nodal_shadevm::vm::ParamValue::Str(vec![file.to_str().unwrap().to_string()]),
+            ),
+            ("dir", fv(&dir)),
+        ];
+        v.extend(more);
+        let g = single("vm_env", v);
+        let (ctx, svc) = shade_textured(&g, &grid(0, 0, 2, 2));
+        (g, ctx, svc)
+    };
+    // Texel (4, 1)'s centre is s = 4.5/8 (azimuth π/8), t = 1.5/4 (elevation π/8): z up,
+    // R = (cos π/8, sin π/8, tan π/8) (any length); y up, R = (−sin π/8, tan π/8, cos π/8).
+    let want = texel(4, 1);
+    for (file, r) in [
+        (&zup, [a, b, e]),
+        (&zup, [3.0 * a, 3.0 * b, 3.0 * e]),
+        (&yup, [-b, e, a]),
+    ] {
+        let (g, ctx, svc) = run(file, r, vec![]);
+        close(&floats(&ctx, &g, 0, "closest"), &want[..3], 1e-6);
+        close(&floats(&ctx, &g, 0, "alpha"), &want[3..], 1e-6);
+        close(&floats(&ctx, &g, 0, "bilinear"), &want[..3], 1e-5);
+        // A 100-radian blur reads the coarsest level: the image mean (3.5, 1.5, 140/8 + 36/4).
+        close(&floats(&ctx, &g, 0, "blurred"), &[3.5, 1.5, 26.5], 1e-5);
+        // A missing file: missingcolor without an error, else fill with one.
+        close(&floats(&ctx, &g, 0, "missing"), &[1.0, 0.0, 1.0], 0.0);
+        close(&floats(&ctx, &g, 0, "nofile"), &[0.25; 3], 0.0);
+        let errors = svc.base.errors();
+        assert_eq!(errors.matches("ERROR: ").count(), 1, "{errors}");
+        assert!(errors.contains("no-such-env.exr"), "{errors}");
+    }
+    // Azimuth π (s = 1 ≡ 0): bilinear blends texels 7 and 0 of the row (periodic in s).
+    let (g, ctx, _) = run(&zup, [-1.0, 0.0, e], vec![]);
+    let (t7, t0) = (texel(7, 1), texel(0, 1));
+    let mid: Vec<f32> = (0..3).map(|c| (t7[c] + t0[c]) / 2.0).collect();
+    close(&floats(&ctx, &g, 0, "bilinear"), &mid, 1e-5);
+    // Straight up: t = 0, s = ½; the row above clamps to row 0, between texels 3 and 4.
+    let (g, ctx, _) = run(&zup, [0.0, 0.0, 1.0], vec![]);
+    let (t3, t4) = (texel(3, 0), texel(4, 0));
+    let mid: Vec<f32> = (0..3).map(|c| (t3[c] + t4[c]) / 2.0).collect();
+    close(&floats(&ctx, &g, 0, "bilinear"), &mid, 1e-5);
+
+    // The footprint: R = x̂ (s = t = ½) with dRdy = 2ŷ spans atan(2) radians, i.e.
+    // 4·atan(2)/π ≈ 1.4 texels: the same as texture() at (½, ½) with dt/dy = atan(2)/π.
+    // Explicitly (dRdx = 0 counts as 1e-8), and from the derivatives of x̂ + 2·(u, v, 0)
+    // at u = v = 0 (du/dx = dv/dy = 1: dRdx = 2x̂, parallel to R, and dRdy = 2ŷ).
+    let ts = TextureSystem::new(1 << 20);
+    let o = TextureOpt {
+        swrap: Wrap::Periodic,
+        twrap: Wrap::Clamp,
+        interp: Interp::Bilinear,
+        ..TextureOpt::default()
+    };
+    let mut want = [0.0; 3];
+    let dt = 2.0f32.atan() / PI;
+    ts.texture(
+        zup.to_str().unwrap(),
+        &o,
+        0.5,
+        0.5,
+        0.0,
+        0.0,
+        0.0,
+        dt,
+        &mut want,
+        None,
+    )
+    .unwrap();
+    let mut point = [0.0; 3];
+    ts.texture(
+        zup.to_str().unwrap(),
+        &o,
+        0.5,
+        0.5,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        &mut point,
+        None,
+    )
+    .unwrap();
+    assert!(
+        (want[2] - point[2]).abs() > 0.1,
+        "the footprint must matter"
+    );
+    let (g, ctx, _) = run(
+        &zup,
+        [1.0, 0.0, 0.0],
+        vec![("ddy", fv(&[0.0, 2.0, 0.0])), ("k", fv(&[2.0]))],
+    );
+    close(&floats(&ctx, &g, 0, "explicit"), &want, 1e-5);
+    close(&floats(&ctx, &g, 0, "implicit"), &want, 1e-5);
+}

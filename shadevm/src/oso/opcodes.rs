@@ -177,6 +177,7 @@ pub const SUPPORTED: &[Opcode] = {
         Dowhile,
         Dz,
         Endswith,
+        Environment,
         Erf,
         Erfc,
         Exit,

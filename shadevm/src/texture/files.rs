@@ -28,6 +28,8 @@ pub(crate) struct FileInfo {
     /// Inclusive `[xmin, ymin, xmax, ymax]` of the data and display windows.
     pub data_window: [i32; 4],
     pub display_window: [i32; 4],
+    /// A lat-long environment with +y up (`oiio:updirection`), else +z.
+    pub y_up: bool,
     /// Set when a later re-read (after eviction) fails: the file is then treated as missing
     /// from that point on, with this error, instead of re-trying on every lookup.
     pub broken: OnceLock<TextureError>,
@@ -109,6 +111,7 @@ impl FileTable {
             twrap: loaded.twrap,
             data_window: loaded.data_window,
             display_window: loaded.display_window,
+            y_up: loaded.y_up,
             broken: OnceLock::new(),
         };
         Ok((info, mip::build(loaded.level)))

@@ -71,6 +71,9 @@ pub(crate) struct LoadedImage {
     /// The data and display windows, inclusive pixel bounds `[xmin, ymin, xmax, ymax]`.
     pub data_window: [i32; 4],
     pub display_window: [i32; 4],
+    /// OIIO's `oiio:updirection` attribute is "y" (a lat-long map with +y up, as maketx
+    /// writes OpenEXR environments), else z is up.
+    pub y_up: bool,
 }
 
 /// Inclusive bounds `[xmin, ymin, xmax, ymax]` of a window at `(x, y)` of `w × h` pixels.
@@ -161,6 +164,11 @@ pub(crate) fn load_exr(path: &Path) -> Result<LoadedImage, String> {
     let level = ImageLevel::new(width, height, nch, data)
         .ok_or_else(|| "inconsistent image buffer".to_string())?;
     let origin = layer.attributes.layer_position;
+    let up = Text::from("oiio:updirection");
+    let y_up = [&layer.attributes.other, &image.attributes.other]
+        .iter()
+        .find_map(|m| m.get(&up))
+        .is_some_and(|v| matches!(v, AttributeValue::Text(t) if t == "y"));
     let display = &image.attributes.display_window;
     Ok(LoadedImage {
         level,
@@ -175,6 +183,7 @@ pub(crate) fn load_exr(path: &Path) -> Result<LoadedImage, String> {
             display.size.x(),
             display.size.y(),
         ),
+        y_up,
     })
 }
 

@@ -1,4 +1,4 @@
-//! Textures for OSL's `texture()`: EXR images as MIP pyramids behind a memory-bounded cache,
+//! Textures for OSL's `texture()`, `environment()` (lat-long) and `gettextureinfo()`: EXR images
 //! with filtered lookups following OpenImageIO's `TextureSystem`, which is what OSL's own
 //! renderer services call and what shader writers' expectations are built on.
 //!
@@ -236,6 +236,67 @@ impl TextureSystem {
         Ok(())
     }
 
+    /// OIIO's `environment()` on a lat-long map (every file is read as one): direction `r`
+    /// (not necessarily unit) with its screen-space derivatives. The direction maps to
+    /// (s, t) as OIIO's `vector_to_latlong`: z up, `s = atan2(y, x)/2π + ½`,
+    /// `t = ½ − atan2(z, hypot(x, y))/π`; with the file's `oiio:updirection` "y",
+    /// `s = atan2(−x, z)/2π + ½`, `t = ½ − atan2(y, hypot(z, −x))/π`; NaN becomes 0. s wraps
+    /// periodically and t clamps, whatever `opt` says. The filter is OIIO's angular one:
+    /// each axis the angle between `r` and `r + dr`, at least 1e-8, times `width` plus
+    /// `blur` (radians), a radian being height/π texels; then, as [`Self::texture`],
+    /// isotropic on the longer axis (OIIO probes anisotropically along it) with the same
+    /// level blend and interpolation. Channels, alpha, fill and missing files as `texture`.
+    #[allow(clippy::too_many_arguments)] // mirrors OIIO's `environment()`
+    pub fn environment(
+        &self,
+        path: &str,
+        opt: &TextureOpt,
+        r: glam::Vec3,
+        drdx: glam::Vec3,
+        drdy: glam::Vec3,
+        out: &mut [f32],
+        alpha: Option<&mut f32>,
+    ) -> Result<(), TextureError> {
+        let y_up = match self
+            .files
+            .get(path, |info, pyramid| self.publish(info, pyramid))
+        {
+            (Ok(info), _) => info.y_up,
+            (Err(_), _) => false, // `texture` reports it, or uses missingcolor
+        };
+        // Imath's normalize leaves a zero vector alone.
+        let unit = |v: glam::Vec3| {
+            let l = v.length();
+            if l == 0.0 { v } else { v / l }
+        };
+        let (ru, rx, ry) = (unit(r), unit(r + drdx), unit(r + drdy));
+        let safe_acos = |c: f32| {
+            if c >= 1.0 {
+                0.0
+            } else if c <= -1.0 {
+                std::f32::consts::PI
+            } else {
+                c.acos()
+            }
+        };
+        // std::max(a, b) keeps a NaN first operand.
+        let at_least = |a: f32| if a < 1e-8 { 1e-8 } else { a };
+        let xfilt = at_least(safe_acos(ru.dot(rx))) * opt.width + opt.blur;
+        let yfilt = at_least(safe_acos(ru.dot(ry))) * opt.width + opt.blur;
+        let major = if xfilt >= yfilt { xfilt } else { yfilt };
+        let (s, t) = latlong(ru, y_up);
+        let o = TextureOpt {
+            swrap: Wrap::Periodic,
+            twrap: Wrap::Clamp,
+            width: 1.0,
+            blur: 0.0,
+            ..*opt
+        };
+        // A t-extent of major/π is height·major/π level-0 texels.
+        let dt = major / std::f32::consts::PI;
+        self.texture(path, &o, s, t, 0.0, dt, 0.0, 0.0, out, alpha)
+    }
+
     /// OIIO's `get_texture_info` for OSL's `gettextureinfo`: `Ok(true)` when `name` is
     /// known and `dest` has its type, having written the answer; `Ok(false)` (nothing
     /// written, no error) otherwise. A file that is missing or cannot be read answers
@@ -364,6 +425,26 @@ impl TextureSystem {
         }
         Ok(wanted)
     }
+}
+
+/// OIIO's `vector_to_latlong`.
+pub fn latlong(r: glam::Vec3, y_up: bool) -> (f32, f32) {
+    use std::f32::consts::PI;
+    let (s, t) = if y_up {
+        (
+            (-r.x).atan2(r.z) / (2.0 * PI) + 0.5,
+            0.5 - r.y.atan2(r.z.hypot(-r.x)) / PI,
+        )
+    } else {
+        (
+            r.y.atan2(r.x) / (2.0 * PI) + 0.5,
+            0.5 - r.z.atan2(r.x.hypot(r.y)) / PI,
+        )
+    };
+    (
+        if s.is_nan() { 0.0 } else { s },
+        if t.is_nan() { 0.0 } else { t },
+    )
 }
 
 /// OIIO's `fill_gray_channels`, on the lookup's channels (colour then alpha).

@@ -4,7 +4,8 @@ use std::sync::Arc;
 
 use super::build::GroupError;
 use super::inst::{
-    ClosureOp, GetAttr, Inst, Message, NoiseOp, SplineOp, TexOption, TextureInfoOp, TextureOp, Val,
+    ClosureOp, EnvironmentOp, GetAttr, Inst, Message, NoiseOp, SplineOp, TexOption, TextureInfoOp,
+    TextureOp, Val,
 };
 use super::layout::Class;
 use super::lower::Lowerer;
@@ -198,6 +199,7 @@ impl Lowerer<'_> {
             }
             Getattribute => self.getattribute(pc, &a),
             Texture => self.texture(pc, &a),
+            Environment => self.environment(pc, &a),
             op => Err(self.err(pc, format!("the VM cannot run {op} with these arguments"))),
         }
     }
@@ -443,6 +445,61 @@ impl Lowerer<'_> {
         } else {
             None
         };
+        let options = self.tex_options(pc, rest)?;
+        if d.class != Class::Float {
+            return Err(self.err(pc, "texture gives a float or a color"));
+        }
+        let op = self.origin(pc);
+        self.emit(Inst::Texture(Box::new(TextureOp {
+            dst: d.f(),
+            file,
+            s,
+            t,
+            derivs,
+            options,
+            op,
+        })));
+        Ok(())
+    }
+
+    /// `environment dst file R [dRdx dRdy] {"option" value}…`.
+    fn environment(&mut self, pc: u32, a: &[SymbolId]) -> Result<(), GroupError> {
+        if a.len() < 3 {
+            return Err(self.err(pc, "needs a result, a file name and a direction"));
+        }
+        let d = self.slot(a[0]);
+        let file = self.slot(a[1]).off;
+        let r = self.fl(pc, self.slot(a[2]))?;
+        let mut rest = &a[3..];
+        let derivs = if rest.len() >= 2 && !self.is_string(rest[0]) {
+            let (x, y) = (self.slot(rest[0]), self.slot(rest[1]));
+            rest = &rest[2..];
+            Some([self.fl(pc, x)?, self.fl(pc, y)?])
+        } else {
+            None
+        };
+        if r.n != 3 || derivs.is_some_and(|d| d.iter().any(|f| f.n != 3)) {
+            return Err(self.err(pc, "the direction and its derivatives must be vectors"));
+        }
+        let options = self.tex_options(pc, rest)?;
+        if d.class != Class::Float {
+            return Err(self.err(pc, "environment gives a float or a color"));
+        }
+        let op = self.origin(pc);
+        self.emit(Inst::Environment(Box::new(EnvironmentOp {
+            dst: d.f(),
+            file,
+            r,
+            derivs,
+            options,
+            op,
+        })));
+        Ok(())
+    }
+
+    /// The `{"option" value}…` pairs of a texture lookup; unknown names warn and are
+    /// dropped.
+    fn tex_options(&mut self, pc: u32, rest: &[SymbolId]) -> Result<Box<[TexOption]>, GroupError> {
         if !rest.len().is_multiple_of(2) {
             return Err(self.err(pc, "a texture option has no value"));
         }
@@ -480,19 +537,6 @@ impl Lowerer<'_> {
                 value: self.val(pair[1]),
             });
         }
-        if d.class != Class::Float {
-            return Err(self.err(pc, "texture gives a float or a color"));
-        }
-        let op = self.origin(pc);
-        self.emit(Inst::Texture(Box::new(TextureOp {
-            dst: d.f(),
-            file,
-            s,
-            t,
-            derivs,
-            options: options.into(),
-            op,
-        })));
-        Ok(())
+        Ok(options.into())
     }
 }

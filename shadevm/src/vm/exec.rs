@@ -88,6 +88,7 @@ macro_rules! query_insts {
             | Inst::IsConnected { .. }
             | Inst::GetAttribute(_)
             | Inst::Texture(_)
+            | Inst::Environment(_)
     };
 }
 

@@ -8,7 +8,9 @@ use super::access::{D, get, get3, getd, put_plain, putd};
 use super::build::ShaderGroup;
 use super::exec::ShadingContext;
 use super::globals::{AttrDest, MessageKind, ServicesShim, ShaderGlobals, ray};
-use super::inst::{Inst, Message, NoiseOp, TextureInfoOp, TextureOp, Val};
+use super::inst::{
+    EnvironmentOp, Inst, Message, NoiseOp, TexOption, TextureInfoOp, TextureOp, Val,
+};
 use super::layout::{F, Regs};
 use super::strings::ShadeStrings;
 use crate::closure::arena::ArgRef;
@@ -155,6 +157,7 @@ impl ShadingContext {
             }
             Inst::TextureInfo(op) => self.texture_info(g, op, svc),
             Inst::Texture(op) => self.texture(g, op, svc),
+            Inst::Environment(op) => self.environment(g, op, svc),
             other => unreachable!("instruction {other:?} has no handler"),
         }
     }
@@ -493,11 +496,12 @@ impl ShadingContext {
         self.regs.i[op.result as usize] = found as i32;
     }
 
-    fn texture(&mut self, g: &ShaderGroup, op: &TextureOp, svc: &ServicesShim<'_>) {
+    /// The options of a lookup as the texture system takes them, and the alpha output.
+    fn tex_opt(&self, g: &ShaderGroup, options: &[TexOption]) -> (TextureOpt, Option<F>) {
         let f = &self.regs.f;
         let mut opt = TextureOpt::default();
         let mut alpha_out: Option<F> = None;
-        for o in op.options.iter() {
+        for o in options.iter() {
             let sval = |v: &Val| match v {
                 Val::S { off, .. } => Some(self.string(g, self.regs.s[*off as usize]).to_string()),
                 _ => None,
@@ -546,6 +550,12 @@ impl ShadingContext {
         if let Some(c) = opt.missingcolor.as_mut() {
             c[3] = opt.missingalpha;
         }
+        (opt, alpha_out)
+    }
+
+    fn texture(&mut self, g: &ShaderGroup, op: &TextureOp, svc: &ServicesShim<'_>) {
+        let (opt, alpha_out) = self.tex_opt(g, &op.options);
+        let f = &self.regs.f;
         let file = self.string(g, self.regs.s[op.file as usize]).to_string();
         let (s, t) = (getd(f, op.s, 0), getd(f, op.t, 0));
         let (dsdx, dtdx, dsdy, dtdy) = match op.derivs {
@@ -573,19 +583,7 @@ impl ShadingContext {
                 &mut out[..n],
                 alpha_out.map(|_| &mut alpha),
             ),
-            None => {
-                if let Some(m) = opt.missingcolor {
-                    out[..n].copy_from_slice(&m[..n]);
-                    alpha = opt.missingalpha;
-                    Ok(())
-                } else {
-                    out[..n].fill(opt.fill);
-                    Err(crate::texture::TextureError {
-                        path: file.clone(),
-                        reason: "no texture system".into(),
-                    })
-                }
-            }
+            None => no_texture_system(&file, &opt, &mut out[..n], alpha_out.map(|_| &mut alpha)),
         };
         if let Err(e) = result
             && self.reported.insert(op.op)
@@ -598,6 +596,63 @@ impl ShadingContext {
         if let Some(a) = alpha_out {
             put_plain(&mut self.regs.f, a, 0, alpha);
         }
+    }
+}
+
+impl ShadingContext {
+    /// `environment()`: the direction's derivatives from the operand unless given; the
+    /// result carries no derivatives (OSL zeroes them: OIIO's are in s, t).
+    fn environment(&mut self, g: &ShaderGroup, op: &EnvironmentOp, svc: &ServicesShim<'_>) {
+        let (opt, alpha_out) = self.tex_opt(g, &op.options);
+        let f = &self.regs.f;
+        let file = self.string(g, self.regs.s[op.file as usize]).to_string();
+        let r = super::access::get3d(f, op.r);
+        let (drdx, drdy) = match op.derivs {
+            Some([x, y]) => (get3(f, x), get3(f, y)),
+            None => (r.dx, r.dy),
+        };
+        let mut out = [0.0f32; 3];
+        let n = op.dst.n.min(3) as usize;
+        let mut alpha = 0.0f32;
+        let alpha_ref = alpha_out.map(|_| &mut alpha);
+        let result = match svc.0.textures() {
+            Some(ts) => ts.environment(&file, &opt, r.val, drdx, drdy, &mut out[..n], alpha_ref),
+            None => no_texture_system(&file, &opt, &mut out[..n], alpha_ref),
+        };
+        if let Err(e) = result
+            && self.reported.insert(op.op)
+        {
+            svc.message(MessageKind::Error, &e.to_string());
+        }
+        for k in 0..op.dst.n {
+            put_plain(&mut self.regs.f, op.dst, k, out[(k as usize).min(n - 1)]);
+        }
+        if let Some(a) = alpha_out {
+            put_plain(&mut self.regs.f, a, 0, alpha);
+        }
+    }
+}
+
+/// A lookup without a texture system: `missingcolor` if set, else `fill` and an error.
+fn no_texture_system(
+    file: &str,
+    opt: &TextureOpt,
+    out: &mut [f32],
+    alpha: Option<&mut f32>,
+) -> Result<(), crate::texture::TextureError> {
+    let n = out.len();
+    if let Some(m) = opt.missingcolor {
+        out.copy_from_slice(&m[..n]);
+        if let Some(a) = alpha {
+            *a = opt.missingalpha;
+        }
+        Ok(())
+    } else {
+        out.fill(opt.fill);
+        Err(crate::texture::TextureError {
+            path: file.to_string(),
+            reason: "no texture system".into(),
+        })
     }
 }
 

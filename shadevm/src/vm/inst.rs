@@ -210,6 +210,18 @@ pub struct TextureOp {
 }
 
 #[derive(Clone, Debug)]
+pub struct EnvironmentOp {
+    pub dst: F,
+    pub file: u32,
+    /// The direction (a vector operand; its partials when `derivs` is absent).
+    pub r: F,
+    /// dRdx, dRdy when given explicitly.
+    pub derivs: Option<[F; 2]>,
+    pub options: Box<[TexOption]>,
+    pub op: u32,
+}
+
+#[derive(Clone, Debug)]
 pub struct GetAttr {
     pub result: u32,
     pub object: Option<u32>,
@@ -676,6 +688,8 @@ pub enum Inst {
     },
     GetAttribute(Box<GetAttr>),
     Texture(Box<TextureOp>),
+    /// `environment()`: a lat-long lookup by direction.
+    Environment(Box<EnvironmentOp>),
 }
 
 impl Inst {

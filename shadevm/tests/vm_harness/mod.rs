@@ -253,6 +253,19 @@ pub fn write_exr(
     names: &[&str],
     f: impl Fn(usize, usize, usize) -> f32,
 ) {
+    write_exr_text(path, (w, h), origin, display, names, &[], f)
+}
+
+/// [`write_exr`] with string attributes in the layer header.
+pub fn write_exr_text(
+    path: &std::path::Path,
+    (w, h): (usize, usize),
+    origin: (i32, i32),
+    display: ((i32, i32), (usize, usize)),
+    names: &[&str],
+    text: &[(&str, &str)],
+    f: impl Fn(usize, usize, usize) -> f32,
+) {
     use exr::prelude::*;
     let channels: Vec<AnyChannel<FlatSamples>> = names
         .iter()
@@ -264,6 +277,11 @@ pub fn write_exr(
         .collect();
     let mut attrs = LayerAttributes::named("");
     attrs.layer_position = Vec2(origin.0, origin.1);
+    for (k, v) in text {
+        attrs
+            .other
+            .insert(Text::from(*k), AttributeValue::Text(Text::from(*v)));
+    }
     let layer = Layer::new(
         (w, h),
         attrs,
