@@ -546,7 +546,7 @@ fn check_counts_stream_and_scene_problems_together() {
     assert!(lines[0].starts_with("<stdin>:1:1: error: "), "{err}");
     assert_eq!(
         lines[1],
-        "warning: curves \"c\": this geometry type is not rendered yet"
+        "warning: curves \"c\": this geometry type is not rendered yet (nor is any other curves node)"
     );
     assert_eq!(text(&o.stdout), "1 file, 3 commands: 1 error, 1 warning\n");
 }

@@ -1,6 +1,7 @@
 //! What is not rendered yet says so, once: motion blur (a scene with time samples, a
-//! transform's or a geometry attribute's, renders at time 0) and subdivision (a mesh
-//! renders as its polygons); a still polygon scene says nothing.
+//! transform's or a geometry attribute's, renders at time 0), subdivision (a mesh renders
+//! as its polygons) and geometry types other than meshes (once per type); a still polygon
+//! scene says nothing.
 
 use nodal_engine::Engine;
 use nodal_nsi::ascii::read_stream;
@@ -81,6 +82,24 @@ fn subdivision_is_reported_once_as_not_applied() {
     assert_eq!(w.len(), 1, "{w:#?}");
     assert!(
         w[0].message.contains("catmull-clark") && w[0].message.contains("\"m\""),
+        "{}",
+        w[0].message
+    );
+}
+
+#[test]
+fn a_geometry_type_not_rendered_is_reported_once_for_all_its_nodes() {
+    let mut extra = String::new();
+    for i in 0..5 {
+        extra += &format!(
+            "Create \"p{i}\" \"particles\"\nSetAttribute \"p{i}\" \"P\" \"point\" 1 [0 0 -5] \"width\" \"float\" 1 0.1\nConnect \"p{i}\" \"\" \".root\" \"objects\"\n"
+        );
+    }
+    let w = warnings(&extra);
+    assert_eq!(w.len(), 1, "{w:#?}");
+    assert!(
+        w[0].message.contains("particles \"p")
+            && w[0].message.contains("nor is any other particles node"),
         "{}",
         w[0].message
     );

@@ -432,16 +432,23 @@ impl Renderer {
             if g.ty == nodal_engine::NodeType::Environment {
                 return None;
             }
-            self.say(
-                report,
-                Level::Warning,
-                Code::RENDER_UNSUPPORTED,
-                format!(
-                    "{} \"{}\": this geometry type is not rendered yet",
-                    g.ty.name(),
-                    g.handle
-                ),
-            );
+            // Once per type: a scene of many particle systems says it once, not per node.
+            if self
+                .said
+                .insert(format!("unsupported geometry type {}", g.ty.name()))
+            {
+                self.say(
+                    report,
+                    Level::Warning,
+                    Code::RENDER_UNSUPPORTED,
+                    format!(
+                        "{} \"{}\": this geometry type is not rendered yet (nor is any other {} node)",
+                        g.ty.name(),
+                        g.handle,
+                        g.ty.name()
+                    ),
+                );
+            }
             return None;
         };
         let old = self.geometries.remove(&g.key);
