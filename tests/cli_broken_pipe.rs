@@ -1,9 +1,10 @@
 //! Every subcommand that prints a lot stops quietly when its reader goes away
 //! (`nodal cat big.nsi | head -1`): no panic, no "Broken pipe" error, the usual status.
 
-use std::io::{BufRead, BufReader, Read};
+mod pipe_support;
+
+use pipe_support::first_line_then_close;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
 
 /// The example scene 64 times over (~1.2 MB, far more than a pipe holds).
 fn big_scene() -> PathBuf {
@@ -17,29 +18,6 @@ fn big_scene() -> PathBuf {
     path
 }
 
-/// The first line of `nodal ARGS`, read before the pipe is closed; the exit status;
-/// stderr.
-fn first_line_then_close(args: &[&str]) -> (String, Option<i32>, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_nodal"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("run nodal");
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let mut err = String::new();
-    child
-        .stderr
-        .take()
-        .unwrap()
-        .read_to_string(&mut err)
-        .unwrap();
-    (line, child.wait().unwrap().code(), err)
-}
-
 #[test]
 fn cat_and_inspect_stop_quietly() {
     let scene = big_scene();
@@ -49,7 +27,7 @@ fn cat_and_inspect_stop_quietly() {
         vec!["inspect", s],
         vec!["inspect", "--json", s],
     ] {
-        let (line, code, err) = first_line_then_close(&args);
+        let (line, code, err) = first_line_then_close(&args, &std::env::temp_dir());
         assert!(!line.is_empty(), "{args:?}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(!err.contains("Broken pipe"), "{args:?}: {err}");

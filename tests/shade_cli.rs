@@ -4,6 +4,9 @@
 //! Expected values are derived by hand from testshade.cpp's `setup_shaderglobals` and
 //! simplerend.cpp.
 
+mod pipe_support;
+
+use pipe_support::first_line_then_close;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
@@ -699,33 +702,6 @@ fn unreadable_shader_names_the_file_and_reason() {
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
     assert!(err.contains("broken.oso"), "{err}");
-}
-
-/// Reads the first line of `nodal ARGS`'s stdout, closes the pipe as `| head -1` does,
-/// and returns that line, the exit status and stderr.
-fn first_line_then_close(args: &[&str], dir: &Path) -> (String, Option<i32>, String) {
-    use std::io::{BufRead, BufReader, Read};
-    use std::process::Stdio;
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_nodal"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("OSL_SHADER_PATH")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("run nodal");
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap(); // the reader (and the pipe's read end) is dropped here
-    let mut err = String::new();
-    child
-        .stderr
-        .take()
-        .unwrap()
-        .read_to_string(&mut err)
-        .unwrap();
-    (line, child.wait().unwrap().code(), err)
 }
 
 #[test]

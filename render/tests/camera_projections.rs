@@ -3,21 +3,18 @@
 //! and the renderer (the attributes read from the scene, lens samples per camera sample,
 //! depth-of-field blur against the thin-lens formula, thread-count invariance).
 
-use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
+mod scene_support;
+
 use glam::{DMat4, DVec2, DVec3};
-use nodal_engine::Engine;
-use nodal_nsi::ascii::read_stream;
-use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
+use nodal_nsi::Diagnostic;
 use nodal_render::camera::{
     Aperture, Camera, ClippingRange, DepthOfField, DepthOfFieldParams, FisheyeMapping, Projection,
     ProjectionParams, Screen, ScreenParams, lens_sample,
 };
-use nodal_render::frame::Renderer;
 use nodal_render::frame::sampler::pixel_sample;
+use scene_support::{channel, render_saying, scratch};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 fn screen(x: i32, y: i32) -> Screen {
     let (s, w) = Screen::decode(&ScreenParams {
@@ -543,45 +540,14 @@ fn lens_samples_are_stratified_and_independent_of_the_pixel_samples() {
 // --- Whole frames -------------------------------------------------------------------
 
 fn out_path(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("camera_projections");
-    std::fs::create_dir_all(&dir).expect("scratch directory");
-    let path = dir.join(name);
-    let _ = std::fs::remove_file(&path);
-    path
+    scratch("camera_projections", name)
 }
 
-/// Renders `nsi`; returns the warnings and errors said.
+/// Renders `nsi`'s one view; returns the warnings and errors said.
 fn render(nsi: &str) -> Vec<Diagnostic> {
-    let report = Arc::new(Collect::default());
-    let mut engine = Engine::new(report.clone());
-    read_stream(nsi.as_bytes(), "<test>", &mut engine, &*report);
-    engine.synchronize();
-    let snapshot = engine.snapshot();
-    let frame = Renderer::new().render(&snapshot, &*report, None);
+    let (frame, said) = render_saying(nsi);
     assert_eq!(frame.views_rendered, 1, "{frame:?}");
-    report
-        .take()
-        .into_iter()
-        .filter(|d| d.level >= Level::Warning)
-        .collect()
-}
-
-/// Channel `name` of a single-part EXR file.
-fn channel(path: &Path, name: &str) -> Vec<f64> {
-    let image =
-        read_all_flat_layers_from_file(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let part = &image.layer_data[0];
-    let c = part
-        .channel_data
-        .list
-        .iter()
-        .find(|c| c.name.to_string() == name)
-        .unwrap_or_else(|| panic!("no channel {name}"));
-    match &c.sample_data {
-        FlatSamples::F16(v) => v.iter().map(|h| f64::from(h.to_f32())).collect(),
-        FlatSamples::F32(v) => v.iter().map(|&x| f64::from(x)).collect(),
-        FlatSamples::U32(_) => panic!("u32 samples"),
-    }
+    said
 }
 
 /// A `res`² frame of `spp` samples from a camera of type `camera` (attributes

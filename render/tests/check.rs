@@ -1,26 +1,15 @@
 //! `Renderer::check` says what a render of the same snapshot says about its preparation,
 //! the same text once each, without opening a driver or building a mesh's whole BVH.
 
+mod scene_support;
+
 use nodal_engine::Engine;
 use nodal_nsi::ascii::read_stream;
 use nodal_nsi::diagnostic::Collect;
 use nodal_nsi::{Diagnostic, Level};
 use nodal_render::frame::Renderer;
+use scene_support::null_view;
 use std::sync::Arc;
-
-const VIEW: &str = r#"
-Create "cam" "perspectivecamera"
-Connect "cam" "" ".root" "objects"
-Create "scr" "screen"
-SetAttribute "scr" "resolution" "int[2]" 1 [8 8]
-Connect "scr" "" "cam" "screens"
-Create "drv" "outputdriver"
-SetAttribute "drv" "drivername" "string" 1 "null"
-Create "ci" "outputlayer"
-SetAttribute "ci" "variablename" "string" 1 "Ci"
-Connect "drv" "" "ci" "outputdrivers"
-Connect "ci" "" "scr" "outputlayers"
-"#;
 
 /// Problems of every kind a frame's preparation finds.
 const PROBLEMS: &str = r#"
@@ -51,7 +40,7 @@ SetAttribute "cam" "fov" "float" 1 -5
 Create "nodrv" "outputlayer"
 SetAttribute "nodrv" "variablename" "string" 1 "z" "filter" "string" 1 "nosuchfilter"
 Connect "nodrv" "" "scr" "outputlayers"
-SetAttribute "ci" "scalarformat" "string" 1 "nosuchformat"
+SetAttribute "layer" "scalarformat" "string" 1 "nosuchformat"
 Create "lonely" "screen"
 Connect "nodrv" "" "lonely" "outputlayers"
 "#;
@@ -76,7 +65,7 @@ fn messages(d: Vec<Diagnostic>) -> Vec<String> {
 
 #[test]
 fn a_check_says_what_a_render_says_once_each() {
-    let (mut engine, report) = snapshot(&format!("{VIEW}{PROBLEMS}"));
+    let (mut engine, report) = snapshot(&format!("{}{PROBLEMS}", null_view("Ci")));
     let snap = engine.snapshot();
     let checked = Renderer::check(&snap, &*report);
     let check = messages(report.take());
@@ -131,7 +120,7 @@ fn a_check_builds_no_whole_bvh() {
         .map(|i| format!("{i} 0 0  {i} 0 0  {i} 0 0"))
         .collect();
     let stream = format!(
-        "{VIEW}Create \"g\" \"mesh\"\nSetAttribute \"g\" \"nvertices\" \"int\" {} [{}] \
+        "{view}Create \"g\" \"mesh\"\nSetAttribute \"g\" \"nvertices\" \"int\" {} [{}] \
          \"P\" \"point\" {} [{}] \"P.indices\" \"int\" {} [{}]\nConnect \"g\" \"\" \".root\" \"objects\"\n\
          Create \"f\" \"mesh\"\nSetAttribute \"f\" \"nvertices\" \"int\" 40 [{}] \"P\" \"point\" 120 [{}]\n\
          Connect \"f\" \"\" \".root\" \"objects\"\n",
@@ -143,6 +132,7 @@ fn a_check_builds_no_whole_bvh() {
         idx.join(" "),
         vec!["3"; 40].join(" "),
         flat.join(" "),
+        view = null_view("Ci"),
     );
     let (mut engine, report) = snapshot(&stream);
     let snap = engine.snapshot();

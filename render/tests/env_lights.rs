@@ -11,31 +11,15 @@
 //! streams, fixed seed), so a mean's noise is the pixels' standard error, and every
 //! comparison allows 4 standard errors.
 
-use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
-use nodal_engine::Engine;
-use nodal_nsi::ascii::read_stream;
-use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
-use nodal_render::frame::Renderer;
+mod scene_support;
+
+use scene_support::{red, render_quietly as render, scratch, shader};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 const KD: f64 = 0.8;
 
-fn shader(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shadevm/shaders")
-        .join(name)
-        .display()
-        .to_string()
-}
-
 fn out_path(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("env_lights");
-    std::fs::create_dir_all(&dir).expect("scratch directory");
-    let path = dir.join(name);
-    let _ = std::fs::remove_file(&path);
-    path
+    scratch("env_lights", name)
 }
 
 /// Camera, screen (`res`², `spp` samples a pixel), a beauty layer `Ci` into `file`, and
@@ -106,50 +90,6 @@ Connect "{handle}_a" "" "{handle}" "geometryattributes"
 "#,
         sh = shader("emitter.oso"),
     )
-}
-
-/// Renders `nsi` once; no warning allowed.
-fn render(nsi: &str) {
-    let report = Arc::new(Collect::default());
-    let mut engine = Engine::new(report.clone());
-    read_stream(nsi.as_bytes(), "<test>", &mut engine, &*report);
-    engine.synchronize();
-    let snapshot = engine.snapshot();
-    let frame = Renderer::new().render(&snapshot, &*report, None);
-    let problems: Vec<Diagnostic> = report
-        .take()
-        .into_iter()
-        .filter(|d| d.level >= Level::Warning)
-        .collect();
-    assert!(problems.is_empty(), "{problems:#?}");
-    assert_eq!(frame.views_rendered, 1, "{frame:?}");
-}
-
-/// The red channel of layer `layer` of a single-part EXR file.
-fn red(path: &Path, layer: &str) -> Vec<f64> {
-    let image =
-        read_all_flat_layers_from_file(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let part = &image.layer_data[0];
-    let names: Vec<String> = part
-        .channel_data
-        .list
-        .iter()
-        .map(|c| c.name.to_string())
-        .collect();
-    let c = part
-        .channel_data
-        .list
-        .iter()
-        .find(|c| {
-            let n = c.name.to_string();
-            n == format!("{layer}.R") || n == format!("{layer}.r")
-        })
-        .unwrap_or_else(|| panic!("no red channel of {layer} in {names:?}"));
-    match &c.sample_data {
-        FlatSamples::F16(v) => v.iter().map(|h| f64::from(h.to_f32())).collect(),
-        FlatSamples::F32(v) => v.iter().map(|&x| f64::from(x)).collect(),
-        FlatSamples::U32(_) => panic!("u32 samples"),
-    }
 }
 
 /// Mean and standard error of the mean.

@@ -4,24 +4,26 @@
 //! the mesh's black material; a faceset light lights another object, as a light of the
 //! faceset's faces only; and edits of the faceset show in the next frame.
 
-use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
+mod scene_support;
+
 use nodal_engine::Engine;
 use nodal_nsi::ascii::read_stream;
 use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
 use nodal_render::frame::Renderer;
+use scene_support::{only_red as red, problems, scratch, shader};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-const RES: usize = 32;
-
-fn shader(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shadevm/shaders")
-        .join(name)
-        .display()
-        .to_string()
+fn out(name: &str) -> PathBuf {
+    scratch("facesets", name)
 }
+
+fn check(report: &Collect) {
+    let said = problems(report);
+    assert!(said.is_empty(), "{said:#?}");
+}
+
+const RES: usize = 32;
 
 /// An orthographic camera looking down −Z at [-10, 10]², one float `Ci` layer into
 /// `file`; the mesh `m` of faces 0 (x < 0) and 1 (x > 0), 20 × 10 each, black; faceset
@@ -66,51 +68,19 @@ Connect "fa" "" "fs" "geometryattributes"
     )
 }
 
-fn out(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("facesets");
-    std::fs::create_dir_all(&dir).expect("a scratch directory");
-    dir.join(name)
-}
-
-fn check(report: &Collect) {
-    let problems: Vec<Diagnostic> = report
-        .take()
-        .into_iter()
-        .filter(|d| d.level >= Level::Warning)
-        .collect();
-    assert!(problems.is_empty(), "{problems:#?}");
-}
-
-/// The red channel, row-major, top row first.
-fn red(path: &Path) -> Vec<f32> {
-    let image =
-        read_all_flat_layers_from_file(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let c = image.layer_data[0]
-        .channel_data
-        .list
-        .iter()
-        .find(|c| c.name.to_string().ends_with('R'))
-        .expect("a red channel");
-    match &c.sample_data {
-        FlatSamples::F32(v) => v.clone(),
-        FlatSamples::F16(v) => v.iter().map(|h| h.to_f32()).collect(),
-        FlatSamples::U32(_) => panic!("u32 samples"),
-    }
-}
-
 /// Mean of the columns `cols`, over the rows away from the image's edges (the pixel
 /// filter blends in what lies past them).
-fn mean(img: &[f32], cols: std::ops::Range<usize>) -> f32 {
+fn mean(img: &[f64], cols: std::ops::Range<usize>) -> f64 {
     let rows = 3..RES - 3;
     let n = cols.len() * rows.len();
     rows.flat_map(|y| cols.clone().map(move |x| y * RES + x))
         .map(|i| img[i])
-        .sum::<f32>()
-        / n as f32
+        .sum::<f64>()
+        / n as f64
 }
 
 /// The left and right halves' means, three pixels away from the seam and the edges.
-fn halves(img: &[f32]) -> (f32, f32) {
+fn halves(img: &[f64]) -> (f64, f64) {
     (mean(img, 3..RES / 2 - 3), mean(img, RES / 2 + 3..RES - 3))
 }
 

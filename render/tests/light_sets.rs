@@ -5,22 +5,10 @@
 //! whose light sets partition the lights add up to the beauty pixel for pixel (to f32
 //! rounding).
 
-use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
-use nodal_engine::Engine;
-use nodal_nsi::ascii::read_stream;
-use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
-use nodal_render::frame::Renderer;
-use std::path::Path;
-use std::sync::Arc;
+mod scene_support;
 
-fn shader(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shadevm/shaders")
-        .join(name)
-        .display()
-        .to_string()
-}
+use scene_support::{reds as layers, render_quietly as render, scratch, shader};
+use std::path::Path;
 
 /// A layer `name` of `Ci` with the light set `lights` (handles connected to its
 /// `lightset`, in that order).
@@ -110,42 +98,6 @@ Connect "nest" "" "mix" "members"
     s
 }
 
-fn render(nsi: &str) {
-    let report = Arc::new(Collect::default());
-    let mut engine = Engine::new(report.clone());
-    read_stream(nsi.as_bytes(), "<test>", &mut engine, &*report);
-    engine.synchronize();
-    let snapshot = engine.snapshot();
-    let frame = Renderer::new().render(&snapshot, &*report, None);
-    let problems: Vec<Diagnostic> = report
-        .take()
-        .into_iter()
-        .filter(|d| d.level >= Level::Warning)
-        .collect();
-    assert!(problems.is_empty(), "{problems:#?}");
-    assert_eq!(frame.views_rendered, 1, "{frame:?}");
-}
-
-/// The red channel of every layer of the file.
-fn layers(path: &Path) -> std::collections::BTreeMap<String, Vec<f64>> {
-    let image =
-        read_all_flat_layers_from_file(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut out = std::collections::BTreeMap::new();
-    for c in &image.layer_data[0].channel_data.list {
-        let name = c.name.to_string();
-        let Some(layer) = name.strip_suffix(".R") else {
-            continue;
-        };
-        let v = match &c.sample_data {
-            FlatSamples::F16(v) => v.iter().map(|h| f64::from(h.to_f32())).collect(),
-            FlatSamples::F32(v) => v.iter().map(|&x| f64::from(x)).collect(),
-            FlatSamples::U32(_) => panic!("u32 samples"),
-        };
-        out.insert(layer.to_string(), v);
-    }
-    out
-}
-
 fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
@@ -168,10 +120,7 @@ fn assert_sum(img: &std::collections::BTreeMap<String, Vec<f64>>, a: &str, parts
 
 #[test]
 fn light_sets_through_set_nodes_hold_their_members_only() {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("light_sets");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("layers.exr");
-    let _ = std::fs::remove_file(&path);
+    let path = scratch("light_sets", "layers.exr");
     render(&scene(&path));
     let img = layers(&path);
     for (name, v) in &img {

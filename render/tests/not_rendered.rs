@@ -3,38 +3,34 @@
 //! as its polygons) and geometry types other than meshes (once per type); a still polygon
 //! scene says nothing.
 
+mod scene_support;
+
 use nodal_engine::Engine;
+use nodal_nsi::Diagnostic;
 use nodal_nsi::ascii::read_stream;
 use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
 use nodal_render::frame::Renderer;
+use scene_support::{null_view, problems};
 use std::sync::Arc;
 
-const BASE: &str = r#"
-Create "cam" "perspectivecamera"
-Connect "cam" "" ".root" "objects"
-Create "scr" "screen"
-SetAttribute "scr" "resolution" "int[2]" 1 [8 8]
-Connect "scr" "" "cam" "screens"
-Create "drv" "outputdriver"
-SetAttribute "drv" "drivername" "string" 1 "null"
-Create "z" "outputlayer"
-SetAttribute "z" "variablename" "string" 1 "z"
-Connect "drv" "" "z" "outputdrivers"
-Connect "z" "" "scr" "outputlayers"
+/// A view of `z` over a triangle under the transform `t`.
+fn base() -> String {
+    null_view("z")
+        + r#"
 Create "t" "transform"
 Connect "t" "" ".root" "objects"
 Create "m" "mesh"
 SetAttribute "m" "nvertices" "int" 1 3 "P" "point" 3 [ -1 -1 -5  1 -1 -5  0 1 -5 ]
 Connect "m" "" "t" "objects"
-"#;
+"#
+}
 
-/// The warnings of two frames of `BASE` + `extra`.
+/// The warnings of two frames of `base()` + `extra`.
 fn warnings(extra: &str) -> Vec<Diagnostic> {
     let report = Arc::new(Collect::default());
     let mut engine = Engine::new(report.clone());
     read_stream(
-        format!("{BASE}{extra}").as_bytes(),
+        format!("{}{extra}", base()).as_bytes(),
         "<test>",
         &mut engine,
         &*report,
@@ -44,11 +40,7 @@ fn warnings(extra: &str) -> Vec<Diagnostic> {
     for _ in 0..2 {
         r.render(&engine.snapshot(), &*report, None);
     }
-    report
-        .take()
-        .into_iter()
-        .filter(|d| d.level >= Level::Warning)
-        .collect()
+    problems(&report)
 }
 
 #[test]

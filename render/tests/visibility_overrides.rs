@@ -4,21 +4,15 @@
 //! with the override holds exactly the mirror's part of the image of a visible ghost; the
 //! override's removal hides the ghost everywhere.
 
-use exr::prelude::{FlatSamples, read_all_flat_layers_from_file};
-use nodal_engine::Engine;
-use nodal_nsi::ascii::read_stream;
-use nodal_nsi::diagnostic::Collect;
-use nodal_nsi::{Diagnostic, Level};
-use nodal_render::frame::Renderer;
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
+mod scene_support;
 
-fn shader(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shadevm/shaders")
-        .join(name)
-        .display()
-        .to_string()
+use scene_support::{only_red, render_quietly, scratch, shader};
+use std::path::Path;
+
+/// Renders `nsi`, which writes `path`; its red channel.
+fn render(nsi: &str, path: &Path) -> Vec<f64> {
+    render_quietly(nsi);
+    only_red(path)
 }
 
 /// The camera at z = 5 looking down −Z over an emitting ghost quad (x, y in [1, 3] at
@@ -74,56 +68,19 @@ Connect "mirror_attribute" "" "mirror" "geometryattributes"
 
 const OVERRIDE: &str = r#"Connect "mirror_attribute" "" "ghost_attributes" "visibility" "value" "int" 1 [1] "priority" "int" 1 [2]"#;
 
-fn out(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("visibility_overrides");
-    std::fs::create_dir_all(&dir).expect("a scratch directory");
-    dir.join(name)
-}
-
-/// The red channel, row-major.
-fn red(path: &Path) -> Vec<f32> {
-    let image =
-        read_all_flat_layers_from_file(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let c = image.layer_data[0]
-        .channel_data
-        .list
-        .iter()
-        .find(|c| c.name.to_string().ends_with('R'))
-        .expect("a red channel");
-    match &c.sample_data {
-        FlatSamples::F32(v) => v.clone(),
-        _ => panic!("float samples"),
-    }
-}
-
-fn render(nsi: &str, path: &Path) -> Vec<f32> {
-    let report = Arc::new(Collect::default());
-    let mut engine = Engine::new(report.clone());
-    read_stream(nsi.as_bytes(), "<test>", &mut engine, &*report);
-    engine.synchronize();
-    Renderer::new().render(&engine.snapshot(), &*report, None);
-    let problems: Vec<Diagnostic> = report
-        .take()
-        .into_iter()
-        .filter(|d| d.level >= Level::Warning)
-        .collect();
-    assert!(problems.is_empty(), "{problems:#?}");
-    red(path)
-}
-
 /// The override with `value 1` on a hidden ghost shows it only in the mirror; with
 /// `value 0` on a visible one, only to the camera. The same samples trace the same paths:
 /// where one of the two images is black, the other equals the image of a visible ghost
 /// (where both show something, the visible ghost hides part of its own reflection).
 #[test]
 fn the_ghost_is_seen_in_the_mirror_only() {
-    let path = |n: &str| out(&format!("{n}.exr"));
+    let path = |n: &str| scratch("visibility_overrides", &format!("{n}.exr"));
     let seen = render(&scene(&path("visible"), 1, ""), &path("visible"));
     let none = render(&scene(&path("hidden"), 0, ""), &path("hidden"));
     let in_mirror = render(&scene(&path("ghost"), 0, OVERRIDE), &path("ghost"));
     let hide = OVERRIDE.replace("[1]", "[0]");
     let direct = render(&scene(&path("direct"), 1, &hide), &path("direct"));
-    let bright = |v: &[f32]| v.iter().filter(|x| **x > 0.5).count();
+    let bright = |v: &[f64]| v.iter().filter(|x| **x > 0.5).count();
     assert_eq!(bright(&none), 0, "a hidden ghost shows nowhere");
     assert!(
         bright(&in_mirror) > 20,

@@ -445,11 +445,7 @@ impl Lowerer<'_> {
         } else {
             None
         };
-        let options = self.tex_options(pc, rest)?;
-        if d.class != Class::Float {
-            return Err(self.err(pc, "texture gives a float or a color"));
-        }
-        let op = self.origin(pc);
+        let (options, op) = self.lookup_tail(pc, rest, d, "texture")?;
         self.emit(Inst::Texture(Box::new(TextureOp {
             dst: d.f(),
             file,
@@ -481,11 +477,7 @@ impl Lowerer<'_> {
         if r.n != 3 || derivs.is_some_and(|d| d.iter().any(|f| f.n != 3)) {
             return Err(self.err(pc, "the direction and its derivatives must be vectors"));
         }
-        let options = self.tex_options(pc, rest)?;
-        if d.class != Class::Float {
-            return Err(self.err(pc, "environment gives a float or a color"));
-        }
-        let op = self.origin(pc);
+        let (options, op) = self.lookup_tail(pc, rest, d, "environment")?;
         self.emit(Inst::Environment(Box::new(EnvironmentOp {
             dst: d.f(),
             file,
@@ -495,6 +487,22 @@ impl Lowerer<'_> {
             op,
         })));
         Ok(())
+    }
+
+    /// What a texture lookup (`what`) has after its coordinates: its options, a check of
+    /// its result `d`, and its origin for messages.
+    fn lookup_tail(
+        &mut self,
+        pc: u32,
+        rest: &[SymbolId],
+        d: super::layout::Slot,
+        what: &str,
+    ) -> Result<(Box<[TexOption]>, u32), GroupError> {
+        let options = self.tex_options(pc, rest)?;
+        if d.class != Class::Float {
+            return Err(self.err(pc, format!("{what} gives a float or a color")));
+        }
+        Ok((options, self.origin(pc)))
     }
 
     /// The `{"option" value}…` pairs of a texture lookup; unknown names warn and are

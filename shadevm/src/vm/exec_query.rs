@@ -567,35 +567,17 @@ impl ShadingContext {
             ),
             None => (s.dx, t.dx, s.dy, t.dy),
         };
-        let mut out = [0.0f32; 3];
-        let n = op.dst.n.min(3) as usize;
-        let mut alpha = 0.0f32;
-        let result = match svc.0.textures() {
-            Some(ts) => ts.texture(
-                &file,
-                &opt,
-                s.val,
-                t.val,
-                dsdx,
-                dtdx,
-                dsdy,
-                dtdy,
-                &mut out[..n],
-                alpha_out.map(|_| &mut alpha),
-            ),
-            None => no_texture_system(&file, &opt, &mut out[..n], alpha_out.map(|_| &mut alpha)),
-        };
-        if let Err(e) = result
-            && self.reported.insert(op.op)
-        {
-            svc.message(MessageKind::Error, &e.to_string());
-        }
-        for k in 0..op.dst.n {
-            put_plain(&mut self.regs.f, op.dst, k, out[(k as usize).min(n - 1)]);
-        }
-        if let Some(a) = alpha_out {
-            put_plain(&mut self.regs.f, a, 0, alpha);
-        }
+        self.lookup(
+            svc,
+            (op.op, op.dst, alpha_out),
+            &file,
+            &opt,
+            |ts, out, alpha| {
+                ts.texture(
+                    &file, &opt, s.val, t.val, dsdx, dtdx, dsdy, dtdy, out, alpha,
+                )
+            },
+        );
     }
 }
 
@@ -611,21 +593,48 @@ impl ShadingContext {
             Some([x, y]) => (get3(f, x), get3(f, y)),
             None => (r.dx, r.dy),
         };
+        self.lookup(
+            svc,
+            (op.op, op.dst, alpha_out),
+            &file,
+            &opt,
+            |ts, out, alpha| ts.environment(&file, &opt, r.val, drdx, drdy, out, alpha),
+        );
+    }
+}
+
+impl ShadingContext {
+    /// Runs a texture lookup with the texture system (without one, `missingcolor` or an
+    /// error), then stores its result: the error said once per op, the colour over
+    /// `dst`'s components (the last repeated), the alpha where asked.
+    fn lookup(
+        &mut self,
+        svc: &ServicesShim<'_>,
+        (op, dst, alpha_out): (u32, F, Option<F>),
+        file: &str,
+        opt: &TextureOpt,
+        run: impl FnOnce(
+            &crate::texture::TextureSystem,
+            &mut [f32],
+            Option<&mut f32>,
+        ) -> Result<(), crate::texture::TextureError>,
+    ) {
         let mut out = [0.0f32; 3];
-        let n = op.dst.n.min(3) as usize;
+        let n = dst.n.min(3) as usize;
         let mut alpha = 0.0f32;
         let alpha_ref = alpha_out.map(|_| &mut alpha);
         let result = match svc.0.textures() {
-            Some(ts) => ts.environment(&file, &opt, r.val, drdx, drdy, &mut out[..n], alpha_ref),
-            None => no_texture_system(&file, &opt, &mut out[..n], alpha_ref),
+            Some(ts) => run(ts, &mut out[..n], alpha_ref),
+            None => no_texture_system(file, opt, &mut out[..n], alpha_ref),
         };
         if let Err(e) = result
-            && self.reported.insert(op.op)
+            && self.reported.insert(op)
         {
             svc.message(MessageKind::Error, &e.to_string());
         }
-        for k in 0..op.dst.n {
-            put_plain(&mut self.regs.f, op.dst, k, out[(k as usize).min(n - 1)]);
+        let last = n.saturating_sub(1);
+        for k in 0..dst.n {
+            put_plain(&mut self.regs.f, dst, k, out[(k as usize).min(last)]);
         }
         if let Some(a) = alpha_out {
             put_plain(&mut self.regs.f, a, 0, alpha);
