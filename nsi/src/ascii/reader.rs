@@ -70,6 +70,10 @@ trait Number: Sized + Copy {
     /// The number at the start of `s` and the bytes it takes. `parse(t)` succeeds exactly
     /// when `parse_prefix(t)` uses all of `t`, and then gives the same value.
     fn parse_prefix(s: &[u8]) -> Option<(Self, usize)>;
+    /// Whether the value is an infinity (what a decimal beyond the type's range parses to).
+    fn is_infinite(self) -> bool {
+        false
+    }
 }
 
 impl Number for f32 {
@@ -80,6 +84,9 @@ impl Number for f32 {
     #[inline]
     fn parse_prefix(s: &[u8]) -> Option<(f32, usize)> {
         super::number::f32_prefix(s)
+    }
+    fn is_infinite(self) -> bool {
+        f32::is_infinite(self)
     }
 }
 
@@ -92,6 +99,15 @@ impl Number for f64 {
     fn parse_prefix(s: &[u8]) -> Option<(f64, usize)> {
         super::number::f64_prefix(s)
     }
+    fn is_infinite(self) -> bool {
+        f64::is_infinite(self)
+    }
+}
+
+/// Whether a number token is written as a decimal (not `inf`, `nan` or `infinity`).
+fn written_finite(s: &[u8]) -> bool {
+    let digits = s.strip_prefix(b"-").or(s.strip_prefix(b"+")).unwrap_or(s);
+    matches!(digits.first(), Some(b'0'..=b'9' | b'.'))
 }
 
 fn parse_int(s: &[u8]) -> Option<i64> {
@@ -615,11 +631,32 @@ impl<'r> Reader<'r> {
         let mut out: Vec<T> = Vec::with_capacity(expected.min(1 << 16));
         let mut bad = false;
         let mut found = 0usize;
+        // Decimals too large for the type: they parse to infinity, which is said once.
+        let overflowed = std::cell::Cell::new(0usize);
+        let note = |s: &[u8], v: &T| {
+            if v.is_infinite() && written_finite(s) {
+                overflowed.set(overflowed.get() + 1);
+            }
+        };
+        let prefix = |s: &[u8]| {
+            let r = T::parse_prefix(s);
+            if let Some((v, n)) = &r {
+                note(&s[..*n], v);
+            }
+            r
+        };
+        let parse = |s: &[u8]| {
+            let r = T::parse(s);
+            if let Some(v) = &r {
+                note(s, v);
+            }
+            r.ok_or_else(|| String::from_utf8_lossy(s).into_owned())
+        };
         match self.lex.peek() {
             Some(b'[') => {
                 self.lex.bump();
                 loop {
-                    found += self.lex.numbers(&mut out, expected, T::parse_prefix);
+                    found += self.lex.numbers(&mut out, expected, prefix);
                     match self.lex.peek() {
                         Some(b']') => {
                             self.lex.bump();
@@ -631,9 +668,7 @@ impl<'r> Reader<'r> {
                                 return self.unclosed(shown);
                             }
                             let p = self.lex.pos();
-                            let v = self.lex.bare(|s| {
-                                T::parse(s).ok_or_else(|| String::from_utf8_lossy(s).into_owned())
-                            });
+                            let v = self.lex.bare(parse);
                             found += 1;
                             match v {
                                 Ok(v) if out.len() < expected => out.push(v),
@@ -665,9 +700,7 @@ impl<'r> Reader<'r> {
                         _ => break,
                     }
                     let p = self.lex.pos();
-                    match self.lex.bare(|s| {
-                        T::parse(s).ok_or_else(|| String::from_utf8_lossy(s).into_owned())
-                    }) {
+                    match self.lex.bare(parse) {
                         Ok(v) => {
                             // A count of 0 still takes one bare value, as an extra.
                             if out.len() < expected {
@@ -700,6 +733,17 @@ impl<'r> Reader<'r> {
         }
         if found > expected {
             self.extra_values(at, shown, expected, found);
+        }
+        if overflowed.get() > 0 {
+            self.diag(
+                Level::Warning,
+                at,
+                Code::BAD_NUMBER,
+                format!(
+                    "parameter \"{shown}\": {} value(s) beyond the range of the type (such as 1e40 for a float), read as infinity",
+                    overflowed.get()
+                ),
+            );
         }
         Ok(Some(out))
     }

@@ -970,3 +970,44 @@ fn a_byte_order_mark_is_skipped() {
     out.clean();
     assert!(out.cmds.is_empty());
 }
+
+#[test]
+fn decimals_beyond_the_range_warn() {
+    // A float's 1e40 and a double's 1e400 read as infinity, said once per parameter at the
+    // parameter's values; the values and the rest of the command are kept.
+    for (text, col) in [
+        (r#""x" "float" 3 [1 1e40 -2e39] "y" "int" 1 4"#, 32),
+        (r#""x" "float" 1 1e40 "y" "int" 1 4"#, 32),
+        (r#""x" "double" 2 [1e400 2] "y" "int" 1 4"#, 33),
+    ] {
+        let out = read(format!("SetAttribute \"h\" {text}").as_bytes());
+        assert_eq!(out.codes(), [(W, 1007, 1, col)], "{text}");
+        let msg = out.message(Code::BAD_NUMBER);
+        assert!(msg.contains("\"x\"") && msg.contains("infinity"), "{msg}");
+        let Command::SetAttribute { args, .. } = &out.cmds[0] else {
+            panic!("{:?}", out.cmds);
+        };
+        assert_eq!(args.len(), 2, "{text}");
+        let inf = match args[0].as_f32() {
+            Some(v) => v.iter().filter(|x| x.is_infinite()).count(),
+            None => args[0]
+                .as_f64()
+                .unwrap()
+                .iter()
+                .filter(|x| x.is_infinite())
+                .count(),
+        };
+        assert_eq!(inf, if text.contains("-2e39") { 2 } else { 1 }, "{text}");
+    }
+    // Two overflowing values in one list: one warning that counts them.
+    let out = read(br#"SetAttribute "h" "x" "float" 2 [1e40 -2e39]"#);
+    assert!(out.message(Code::BAD_NUMBER).contains("2 value(s)"));
+    // In range, and infinities written as such: nothing to say.
+    for text in [
+        r#""x" "float" 2 [3.4e38 1e-50]"#,
+        r#""x" "float" 2 [inf -Infinity]"#,
+        r#""x" "double" 1 1e300"#,
+    ] {
+        arg_of(text);
+    }
+}
