@@ -349,6 +349,7 @@ fn dof_camera(fd: f64, fstop: f64, fl: f64, aperture: Option<(i32, f64)>) -> Cam
         aperture_enable: Some(i32::from(aperture.is_some())),
         aperture_sides: aperture.map(|a| a.0),
         aperture_angle: aperture.map(|a| a.1),
+        focallengthratio: None,
     });
     assert!(w.is_empty(), "{w:?}");
     let dof = dof.unwrap();
@@ -461,6 +462,7 @@ fn polygonal_apertures_fill_their_rotated_polygon() {
         aperture_enable: Some(1),
         aperture_sides: Some(2),
         aperture_angle: None,
+        focallengthratio: None,
     });
     assert_eq!(
         d.unwrap().aperture,
@@ -776,4 +778,44 @@ Connect "ea" "" "env" "geometryattributes"
     // The centre sees the environment (radiance 2), which is a background: alpha 0.
     let c = 16 * 32 + 16;
     assert!((r[c] - 2.0).abs() < 1e-3, "{}", r[c]);
+}
+
+#[test]
+fn focal_length_ratio_blurs_wider_than_tall() {
+    // The frame of `depth_of_field_blurs_a_frame_by_the_thin_lens_formula`, off focus, with
+    // an anamorphic ratio of 2: the disk of radius ρ becomes an ellipse 2ρ wide, ρ tall.
+    let (res, depth, fd) = (64usize, 10.0, 5.0);
+    let t = 20f64.to_radians().tan();
+    let side_px = 4.0;
+    let side = side_px / (res as f64 / 2.0 / t) * depth;
+    let attrs = r#""depthoffield.enable" "int" 1 1 "depthoffield.fstop" "double" 1 1 "depthoffield.focallength" "double" 1 1 "depthoffield.focaldistance" "double" 1 5 "depthoffield.focallengthratio" "double" 1 2"#;
+    let path = out_path("anamorphic.exr");
+    let w = render(&scene(
+        &path,
+        res as u32,
+        256,
+        2,
+        "perspectivecamera",
+        attrs,
+        side,
+        depth,
+    ));
+    assert!(w.is_empty(), "{w:#?}");
+    let alpha = channel(&path, "a.Y");
+    let transposed: Vec<f64> = (0..res * res)
+        .map(|i| alpha[(i % res) * res + i / res])
+        .collect();
+    let rho = 0.5 * (1.0 / fd - 1.0 / depth) / t * (res as f64 / 2.0);
+    let radius = |a: &[f64]| {
+        let (_, var, _) = moments(a, res);
+        (4.0 * (var - side_px * side_px / 12.0 - 1.0 / 12.0)).sqrt()
+    };
+    let (wide, tall) = (radius(&alpha), radius(&transposed));
+    eprintln!("blur {wide:.3} px wide, {tall:.3} px tall; thin lens {rho:.3} px tall");
+    assert!(
+        (wide - 2.0 * rho).abs() < 0.06 * 2.0 * rho,
+        "{wide} against {}",
+        2.0 * rho
+    );
+    assert!((tall - rho).abs() < 0.06 * rho, "{tall} against {rho}");
 }

@@ -40,6 +40,9 @@ pub struct DepthOfFieldParams {
     pub aperture_sides: Option<i32>,
     /// Degrees ([S] float, [B] double: both are read).
     pub aperture_angle: Option<f64>,
+    /// [B]: the horizontal focal length over the vertical one (`focallength`), for
+    /// anamorphic lenses; default 1.
+    pub focallengthratio: Option<f64>,
 }
 
 /// The aperture's shape.
@@ -59,8 +62,12 @@ pub enum Aperture {
 pub struct DepthOfField {
     /// Camera-space depth of the plane in focus (> 0).
     pub focal_distance: f64,
-    /// Aperture radius in scene units (> 0): `focallength / (2 · fstop)`.
+    /// Aperture radius in scene units (> 0): `focallength / (2 · fstop)`, vertically.
     pub radius: f64,
+    /// The aperture's width over its height (> 0): `focallengthratio`. An anamorphic lens's
+    /// horizontal focal length is this many times its vertical one, and at one f-number so
+    /// is its aperture, so the blur is an ellipse this many times wider than tall.
+    pub squeeze: f64,
     pub aperture: Aperture,
 }
 
@@ -107,6 +114,17 @@ impl DepthOfField {
             ));
             return (None, warnings);
         }
+        let squeeze = match p.focallengthratio {
+            None => 1.0,
+            Some(r) if r.is_finite() && r > 0.0 => r,
+            Some(r) => {
+                warnings.push(Warning::new(
+                    "depthoffield.focallengthratio",
+                    format!("{r} is not a positive number; using 1"),
+                ));
+                1.0
+            }
+        };
         let aperture = if p.aperture_enable.unwrap_or(0) != 0 {
             let sides = match p.aperture_sides {
                 None => DEFAULT_APERTURE_SIDES,
@@ -141,6 +159,7 @@ impl DepthOfField {
             Some(DepthOfField {
                 focal_distance,
                 radius,
+                squeeze,
                 aperture,
             }),
             warnings,
@@ -150,7 +169,7 @@ impl DepthOfField {
     /// The camera-space lens position (x, y; z = 0) of a lens sample `u` in `[0, 1)²`,
     /// uniform over the aperture's area.
     pub fn lens_point(&self, u: DVec2) -> DVec2 {
-        self.radius * self.aperture.unit_point(u)
+        self.radius * DVec2::new(self.squeeze, 1.0) * self.aperture.unit_point(u)
     }
 }
 
@@ -234,6 +253,44 @@ pub fn lens_sample(x: i32, y: i32, i: u32, seed: u32) -> DVec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn decode(ratio: Option<f64>) -> (Option<DepthOfField>, Vec<Warning>) {
+        DepthOfField::decode(&DepthOfFieldParams {
+            enable: Some(1),
+            fstop: Some(2.0),
+            focallength: Some(1.0),
+            focaldistance: Some(3.0),
+            focallengthratio: ratio,
+            ..Default::default()
+        })
+    }
+
+    #[test]
+    fn focal_length_ratio_widens_the_aperture() {
+        // R = 1 / (2 · 2) = 0.25 tall; a ratio of 2 makes it 0.5 wide.
+        let (d, w) = decode(Some(2.0));
+        assert!(w.is_empty(), "{w:?}");
+        let d = d.unwrap();
+        let (mut wide, mut tall) = (0.0f64, 0.0f64);
+        for i in 0..4096u32 {
+            let p = d.lens_point(lens_sample(1, 2, i, 0));
+            // Inside the ellipse (x / 0.5)² + (y / 0.25)² ≤ 1.
+            assert!(
+                (p.x / 0.5).powi(2) + (p.y / 0.25).powi(2) <= 1.0 + 1e-12,
+                "{p}"
+            );
+            (wide, tall) = (wide.max(p.x.abs()), tall.max(p.y.abs()));
+        }
+        assert!(wide > 0.49 && tall > 0.245 && tall <= 0.25, "{wide} {tall}");
+        // The default and a bad value are a round lens; the bad one is said.
+        assert_eq!(decode(None).0.unwrap().squeeze, 1.0);
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let (d, w) = decode(Some(bad));
+            assert_eq!(d.unwrap().squeeze, 1.0);
+            assert_eq!(w.len(), 1);
+            assert_eq!(w[0].attribute, "depthoffield.focallengthratio");
+        }
+    }
 
     #[test]
     fn polygon_points_stay_inside_and_circle_points_in_the_disk() {

@@ -126,6 +126,7 @@ pub fn setup(
             aperture_enable: i32_1(cam, "depthoffield.aperture.enable"),
             aperture_sides: i32_1(cam, "depthoffield.aperture.sides"),
             aperture_angle: f64_1(cam, "depthoffield.aperture.angle"),
+            focallengthratio: f64_1(cam, "depthoffield.focallengthratio"),
         })
     } else {
         (None, Vec::new())
