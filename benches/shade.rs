@@ -32,7 +32,10 @@ use nodal_render::shading::{Barycentric, HitServices, ShaderLog, Spaces};
 use nodal_shadevm::closure::Flattened;
 use nodal_shadevm::noise::Dual2;
 use nodal_shadevm::texture::TextureSystem;
-use nodal_shadevm::vm::{MessageKind, ShaderGlobals, ShaderGroup, ShadingContext, ray};
+use nodal_shadevm::vm::{
+    BatchContext, LANES, MessageKind, NoServices, Services, ShaderGlobals, ShaderGroup,
+    ShadingContext, ray,
+};
 use shade_network::network;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -220,32 +223,75 @@ struct Shader<'a> {
     flat: Flattened,
 }
 
+/// The renderer's services at a point.
+fn services<'a>(
+    prepared: &'a Prepared,
+    spaces: &'a Spaces,
+    textures: &'a Arc<TextureSystem>,
+    pt: &Point,
+) -> HitServices<'a> {
+    HitServices {
+        prepared: Some(prepared),
+        bary: pt.bary,
+        attributes: None,
+        spaces,
+        textures,
+        log: &Quiet,
+    }
+}
+
 impl Shader<'_> {
-    /// Shades every point; returns a checksum of the lobes (so nothing is optimised away).
+    /// A checksum of the flattened lobes (so nothing is optimised away).
+    fn checksum(flat: &Flattened) -> f64 {
+        flat.lobes.len() as f64
+            + flat
+                .lobes
+                .iter()
+                .map(|l| l.weight.element_sum() as f64)
+                .sum::<f64>()
+    }
+
+    /// Shades every point one at a time; returns a checksum of the lobes.
     fn shade_all(&mut self, points: &[Point], flatten: bool) -> f64 {
         let mut sum = 0.0f64;
         for pt in points {
-            let services = HitServices {
-                prepared: Some(self.prepared),
-                bary: pt.bary,
-                attributes: None,
-                spaces: &self.spaces,
-                textures: &self.textures,
-                log: &Quiet,
-            };
+            let services = services(self.prepared, &self.spaces, &self.textures, pt);
             self.ctx.execute(self.group, &pt.sg, &services);
             if flatten {
                 let root = self.ctx.result_closure(self.group);
                 self.ctx
                     .arena()
                     .flatten_into(root, self.group.registry(), &mut self.flat);
-                sum += self.flat.lobes.len() as f64
-                    + self
-                        .flat
-                        .lobes
-                        .iter()
-                        .map(|l| l.weight.element_sum() as f64)
-                        .sum::<f64>();
+                sum += Self::checksum(&self.flat);
+            }
+        }
+        sum
+    }
+
+    /// Shades the points [`LANES`] at a time, as the renderer shades camera hits.
+    fn shade_batched(&mut self, batch: &mut BatchContext, points: &[Point], flatten: bool) -> f64 {
+        let mut sum = 0.0f64;
+        let mut sgs = Vec::with_capacity(LANES);
+        for chunk in points.chunks(LANES) {
+            let services: Vec<HitServices<'_>> = chunk
+                .iter()
+                .map(|p| services(self.prepared, &self.spaces, &self.textures, p))
+                .collect();
+            let mut svc: [&dyn Services; LANES] = [&NoServices; LANES];
+            for (to, s) in svc.iter_mut().zip(&services) {
+                *to = s;
+            }
+            sgs.clear();
+            sgs.extend(chunk.iter().map(|p| p.sg.clone()));
+            batch.execute(self.group, &sgs, &svc[..chunk.len()]);
+            if flatten {
+                for l in 0..batch.len() {
+                    let root = batch.result_closure(self.group, l);
+                    batch
+                        .arena(l)
+                        .flatten_into(root, self.group.registry(), &mut self.flat);
+                    sum += Self::checksum(&self.flat);
+                }
             }
         }
         sum
@@ -336,8 +382,15 @@ fn summary(s: &Setup) {
         ctx: ShadingContext::new(),
         flat: Flattened::new(),
     };
-    let (tx, _) = best_of(5, || sh.shade_all(points, false));
-    let (ts, check) = best_of(5, || sh.shade_all(points, true));
+    let (tx1, _) = best_of(5, || sh.shade_all(points, false));
+    let (ts1, check1) = best_of(5, || sh.shade_all(points, true));
+    let mut batch = BatchContext::new();
+    let (tx, _) = best_of(5, || sh.shade_batched(&mut batch, points, false));
+    let (ts, check) = best_of(5, || sh.shade_batched(&mut batch, points, true));
+    assert_eq!(
+        check, check1,
+        "batched shading gives what one point at a time gives"
+    );
     let per_ray = ti.as_secs_f64() / hit_rays.len() as f64;
     let per_exec = tx.as_secs_f64() / points.len() as f64;
     let per_point = ts.as_secs_f64() / points.len() as f64;
@@ -369,15 +422,26 @@ fn summary(s: &Setup) {
         rate(hit_rays.len(), tsurf) / 1e6,
         tsurf.as_secs_f64() / hit_rays.len() as f64 * 1e6
     );
+    for (what, t) in [
+        ("shade points one at a time: execute only", tx1),
+        ("shade points one at a time: + flatten", ts1),
+    ] {
+        println!(
+            "{:<44} {:>12.3} M {:>9.3} µs",
+            what,
+            rate(points.len(), t) / 1e6,
+            t.as_secs_f64() / points.len() as f64 * 1e6
+        );
+    }
     println!(
         "{:<44} {:>12.3} M {:>9.3} µs",
-        "shade points: execute only",
+        "shade points in batches of 8: execute only",
         rate(points.len(), tx) / 1e6,
         per_exec * 1e6
     );
     println!(
         "{:<44} {:>12.3} M {:>9.3} µs",
-        "shade points: execute + flatten",
+        "shade points in batches of 8: + flatten",
         rate(points.len(), ts) / 1e6,
         per_point * 1e6
     );
@@ -423,6 +487,10 @@ fn benches(c: &mut Criterion, s: &Setup) {
     g.bench_function("standardsurface+fbm+checker 1T", |b| {
         b.iter(|| sh.shade_all(&s.points, true))
     });
+    let mut batch = BatchContext::new();
+    g.bench_function("standardsurface+fbm+checker batched 1T", |b| {
+        b.iter(|| sh.shade_batched(&mut batch, &s.points, true))
+    });
     g.finish();
 }
 
@@ -439,9 +507,10 @@ fn main() {
             ctx: ShadingContext::new(),
             flat: Flattened::new(),
         };
+        let mut batch = BatchContext::new();
         let t = Instant::now();
         while t.elapsed() < Duration::from_secs(10) {
-            sh.shade_all(&s.points, true);
+            sh.shade_batched(&mut batch, &s.points, true);
         }
         return;
     }

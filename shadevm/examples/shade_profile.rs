@@ -6,7 +6,8 @@
 //!     valgrind --tool=callgrind target/release/examples/shade_profile 2000
 //!
 //! Prints the instruction count, the time per point and a checksum of the flattened lobes.
-//! The argument is the number of points (default 40000).
+//! The argument is the number of points (default 40000); `--batch` shades them
+//! [`LANES`] at a time with a `BatchContext`.
 
 #[path = "../../benches/common/shade_network.rs"]
 mod shade_network;
@@ -14,7 +15,7 @@ mod shade_network;
 use glam::Vec3;
 use nodal_shadevm::closure::Flattened;
 use nodal_shadevm::noise::Dual2;
-use nodal_shadevm::vm::{AttrDest, ShaderGlobals, ShadingContext, ray};
+use nodal_shadevm::vm::{AttrDest, BatchContext, LANES, ShaderGlobals, ShadingContext, ray};
 use shade_network::network;
 use std::time::Instant;
 
@@ -100,21 +101,45 @@ fn main() {
     let pts = points(side);
     let group = network();
     let mut ctx = ShadingContext::new();
+    let mut batch = BatchContext::new();
+    let batched = std::env::args().any(|a| a == "--batch");
     let mut flat = Flattened::new();
-    let t = Instant::now();
+    let mut best = std::time::Duration::MAX;
     let mut sum = 0.0f64;
-    for sg in &pts {
-        ctx.execute(&group, sg, &StServices);
-        let root = ctx.result_closure(&group);
-        ctx.arena().flatten_into(root, group.registry(), &mut flat);
-        sum += flat.lobes.len() as f64
-            + flat
-                .lobes
-                .iter()
-                .map(|l| l.weight.element_sum() as f64)
-                .sum::<f64>();
+    for _ in 0..5 {
+        sum = 0.0;
+        let t = Instant::now();
+        let mut checksum = |flat: &Flattened| {
+            sum += flat.lobes.len() as f64
+                + flat
+                    .lobes
+                    .iter()
+                    .map(|l| l.weight.element_sum() as f64)
+                    .sum::<f64>();
+        };
+        if batched {
+            let svc: [&dyn nodal_shadevm::vm::Services; LANES] = [&StServices; LANES];
+            for sgs in pts.chunks(LANES) {
+                batch.execute(&group, sgs, &svc);
+                for l in 0..batch.len() {
+                    let root = batch.result_closure(&group, l);
+                    batch
+                        .arena(l)
+                        .flatten_into(root, group.registry(), &mut flat);
+                    checksum(&flat);
+                }
+            }
+        } else {
+            for sg in &pts {
+                ctx.execute(&group, sg, &StServices);
+                let root = ctx.result_closure(&group);
+                ctx.arena().flatten_into(root, group.registry(), &mut flat);
+                checksum(&flat);
+            }
+        }
+        best = best.min(t.elapsed());
     }
-    let el = t.elapsed();
+    let el = best;
     println!(
         "{} instructions, {} points, {:.3} µs/point, mean lobe checksum {:.6}",
         group.instruction_count(),

@@ -35,6 +35,7 @@ mod hash;
 mod names;
 mod periodic;
 mod perlin;
+pub(crate) mod perlin_lanes;
 #[cfg(target_arch = "x86_64")]
 mod perlin_sse2;
 mod simplex;

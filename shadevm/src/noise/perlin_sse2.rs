@@ -173,3 +173,40 @@ pub(super) fn perlin3<const N: usize>(x: f32, y: f32, z: f32, lat: &Lattice) -> 
     }
     out
 }
+
+/// `perlin::perlin3`'s float noise of four points at once, one per lane (`x`, `y`, `z`
+/// hold the four points' coordinates): the same steps as [`perlin3`], across points
+/// instead of across one point's corners.
+#[target_feature(enable = "sse2")]
+pub(super) fn snoise3_points(x: __m128, y: __m128, z: __m128) -> __m128 {
+    let (xi, fx) = floorfrac(x);
+    let (yi, fy) = floorfrac(y);
+    let (zi, fz) = floorfrac(z);
+    let (u, v, w) = (fade(fx), fade(fy), fade(fz));
+    let one = _mm_set1_ps(1.0);
+    let (gx, gy, gz) = (
+        _mm_sub_ps(fx, one),
+        _mm_sub_ps(fy, one),
+        _mm_sub_ps(fz, one),
+    );
+    // Each axis' two lattice words, lookup3's seed added (corner k steps axis d when bit d
+    // of k is set).
+    let s = _mm_set1_epi32(super::hash::seed(3) as i32);
+    let next = _mm_set1_epi32(1);
+    let words = |c: __m128i| {
+        (
+            _mm_add_epi32(c, s),
+            _mm_add_epi32(_mm_add_epi32(c, next), s),
+        )
+    };
+    let ((x0, x1), (y0, y1), (z0, z1)) = (words(xi), words(yi), words(zi));
+    let bits = _mm_castps_si128;
+    let g = |a, b, c, rx, ry, rz| grad3(bjfinal(a, b, c), bits(rx), bits(ry), bits(rz));
+    // Along z, then x, then y.
+    let xy0 = lerp(g(x0, y0, z0, fx, fy, fz), g(x0, y0, z1, fx, fy, gz), w);
+    let xy1 = lerp(g(x1, y0, z0, gx, fy, fz), g(x1, y0, z1, gx, fy, gz), w);
+    let xy2 = lerp(g(x0, y1, z0, fx, gy, fz), g(x0, y1, z1, fx, gy, gz), w);
+    let xy3 = lerp(g(x1, y1, z0, gx, gy, fz), g(x1, y1, z1, gx, gy, gz), w);
+    let r = lerp(lerp(xy0, xy1, u), lerp(xy2, xy3, u), v);
+    _mm_mul_ps(r, _mm_set1_ps(SCALE3))
+}

@@ -145,6 +145,8 @@ pub struct ShaderGroup {
     /// The ids of the built-in space names among `strings`.
     pub(crate) spaces: super::exec_geom::SpaceIds,
     warnings: Vec<String>,
+    /// How a batch runs the group, made on first use (`None`: one point at a time).
+    pub(crate) batch: std::sync::OnceLock<Option<super::batch::Plan>>,
     /// The group's name in run-time messages (OSL's `ShaderGroupBegin` name); empty
     /// when unnamed.
     name: String,
@@ -668,6 +670,7 @@ impl<'a> Builder<'a> {
             eager,
             registry: self.registry,
             warnings,
+            batch: Default::default(),
             name: String::new(),
         })
     }

@@ -5,7 +5,7 @@ use std::collections::HashSet;
 use std::sync::Arc;
 
 use super::access::{D, get, getd, putd};
-use super::build::ShaderGroup;
+use super::build::{GLOBALS_LEN, ShaderGroup};
 use super::globals::{MessageKind, ServicesShim, ShaderGlobals};
 use super::inst::{Cmp, File, Inst};
 use super::layout::{F, Regs};
@@ -18,7 +18,7 @@ pub struct ShadingContext {
     pub(crate) regs: Regs,
     pub(crate) arena: ClosureArena,
     pub(crate) strings: ShadeStrings,
-    ran: Vec<bool>,
+    pub(crate) ran: Vec<bool>,
     /// Ops that already reported a run-time problem in this context (reported once each).
     pub(crate) reported: HashSet<u32>,
     pub(crate) scratch: Scratch,
@@ -124,20 +124,15 @@ impl ShadingContext {
     /// the layers nothing is connected from, then the entry layer (upstream layers run when
     /// their outputs are first read). Read the results with the accessors afterwards.
     pub fn execute(&mut self, g: &ShaderGroup, sg: &ShaderGlobals, svc: &dyn super::Services) {
-        let id = g as *const ShaderGroup as usize;
-        if !Arc::ptr_eq(self.arena.registry(), &g.registry) {
-            self.arena = ClosureArena::with_registry(g.registry.clone());
-        }
-        if id != self.group_id {
-            self.reported.clear();
-            self.group_id = id;
-        }
+        self.begin(g);
         self.regs.reset_from(&g.init);
-        self.strings.reset(&g.strings);
-        self.arena.clear();
-        self.ran.clear();
-        self.ran.resize(g.layers.len(), false);
-        self.write_globals(g, sg);
+        let start = g.globals.block as usize;
+        let Ok(block) =
+            <&mut [f32; GLOBALS_LEN]>::try_from(&mut self.regs.f[start..start + GLOBALS_LEN])
+        else {
+            unreachable!("the block is {GLOBALS_LEN} floats long");
+        };
+        write_globals(block, sg);
         let shim = ServicesShim(svc);
         for &l in &g.eager {
             self.run_layer(g, l as usize, sg, &shim);
@@ -147,43 +142,22 @@ impl ShadingContext {
         }
     }
 
-    fn write_globals(&mut self, g: &ShaderGroup, sg: &ShaderGlobals) {
-        use super::build::{GLOBALS_LEN, global_block as at};
-        use crate::noise::Dual2;
-        use glam::Vec3;
-        // The whole block as one array: its offsets are constants, so the stores below need
-        // no bounds checks and no branches on strides (one check here, instead of one or two
-        // per global).
-        let start = g.globals.block as usize;
-        let Ok(b) =
-            <&mut [f32; GLOBALS_LEN]>::try_from(&mut self.regs.f[start..start + GLOBALS_LEN])
-        else {
-            unreachable!("the block is {GLOBALS_LEN} floats long");
-        };
-        let mut put3d = |at: usize, v: Dual2<Vec3>| {
-            b[at..at + 3].copy_from_slice(&v.val.to_array());
-            b[at + 3..at + 6].copy_from_slice(&v.dx.to_array());
-            b[at + 6..at + 9].copy_from_slice(&v.dy.to_array());
-        };
-        let c3 = Dual2::<Vec3>::constant;
-        put3d(at::P, sg.p);
-        put3d(at::I, sg.i);
-        put3d(at::N, c3(sg.n));
-        put3d(at::NG, c3(sg.ng));
-        put3d(at::DPDU, c3(sg.dpdu));
-        put3d(at::DPDV, c3(sg.dpdv));
-        put3d(at::PS, sg.ps);
-        put3d(at::DPDTIME, c3(sg.dpdtime));
-        for (at, v) in [
-            (at::U, sg.u),
-            (at::V, sg.v),
-            (at::TIME, D::constant(sg.time)),
-            (at::DTIME, D::constant(sg.dtime)),
-        ] {
-            b[at] = v.val;
-            b[at + 1] = v.dx;
-            b[at + 2] = v.dy;
+    /// Everything a shade of `g` resets but the registers: the closure arena (and its
+    /// registry), the shade's strings, which layers ran, and the once-per-op reports when
+    /// the group changed.
+    pub(crate) fn begin(&mut self, g: &ShaderGroup) {
+        let id = g as *const ShaderGroup as usize;
+        if !Arc::ptr_eq(self.arena.registry(), &g.registry) {
+            self.arena = ClosureArena::with_registry(g.registry.clone());
         }
+        if id != self.group_id {
+            self.reported.clear();
+            self.group_id = id;
+        }
+        self.strings.reset(&g.strings);
+        self.arena.clear();
+        self.ran.clear();
+        self.ran.resize(g.layers.len(), false);
     }
 
     pub(crate) fn run_layer(
@@ -197,11 +171,24 @@ impl ShadingContext {
             return;
         }
         self.ran[layer] = true;
+        self.run_from(g, layer, 0, sg, svc);
+    }
+
+    /// Runs `layer` from instruction `start` (counted from the layer's first, as jump
+    /// targets are) to its end.
+    pub(crate) fn run_from(
+        &mut self,
+        g: &ShaderGroup,
+        layer: usize,
+        start: usize,
+        sg: &ShaderGlobals,
+        svc: &ServicesShim<'_>,
+    ) {
         let range = g.layers[layer].code.clone();
         // The layer's instructions; `pc` counts from its start, as jump targets do, so one
         // bounds check ends the layer and guards the fetch.
         let code = &g.code[range.start as usize..range.end as usize];
-        let mut pc = 0usize;
+        let mut pc = start;
         while let Some(inst) = code.get(pc) {
             pc += 1;
             // One match for every instruction: the pure ones inline, then control flow, then
@@ -291,7 +278,13 @@ impl ShadingContext {
     /// Every instruction but control flow. The register-only ones, most of a shade, run
     /// here in the loop; the others go straight to their handler.
     #[inline(always)]
-    fn step(&mut self, g: &ShaderGroup, inst: &Inst, sg: &ShaderGlobals, svc: &ServicesShim<'_>) {
+    pub(crate) fn step(
+        &mut self,
+        g: &ShaderGroup,
+        inst: &Inst,
+        sg: &ShaderGlobals,
+        svc: &ServicesShim<'_>,
+    ) {
         if !super::exec_pure::pure(&mut self.regs, inst) {
             self.impure(g, inst, sg, svc);
         }
@@ -418,20 +411,7 @@ impl ShadingContext {
     /// The closure the entry layer produced: `Ci`, or — for shaders that do not write `Ci`,
     /// such as MaterialX's — its first closure output parameter.
     pub fn result_closure(&self, g: &ShaderGroup) -> ClosureRef {
-        let ci = self.ci(g);
-        if !ci.is_null() {
-            return ci;
-        }
-        // A group has layers (`ShaderGroup::build` refuses none).
-        let Some(entry) = g.layers.last() else {
-            return ClosureRef::NULL;
-        };
-        entry
-            .shader
-            .params()
-            .find(|(_, s)| s.is_output() && s.ty.closure && !s.ty.is_array())
-            .map(|(id, _)| self.regs.c[entry.slots[id.index()].off as usize])
-            .unwrap_or(ClosureRef::NULL)
+        result_closure(g, |k| self.regs.c[k as usize])
     }
 
     pub fn arena(&self) -> &ClosureArena {
@@ -490,6 +470,59 @@ impl ShadingContext {
 
     pub(crate) fn intern(&mut self, g: &ShaderGroup, s: &str) -> StrId {
         self.strings.intern(&g.strings, s)
+    }
+}
+
+/// The closure `g`'s entry layer produced, read through `c` (closure register → value):
+/// `Ci`, or — for shaders that do not write `Ci`, such as MaterialX's — its first closure
+/// output parameter.
+pub(crate) fn result_closure(g: &ShaderGroup, c: impl Fn(u32) -> ClosureRef) -> ClosureRef {
+    let ci = c(g.globals.ci);
+    if !ci.is_null() {
+        return ci;
+    }
+    // A group has layers (`ShaderGroup::build` refuses none).
+    let Some(entry) = g.layers.last() else {
+        return ClosureRef::NULL;
+    };
+    entry
+        .shader
+        .params()
+        .find(|(_, s)| s.is_output() && s.ty.closure && !s.ty.is_array())
+        .map(|(id, _)| c(entry.slots[id.index()].off))
+        .unwrap_or(ClosureRef::NULL)
+}
+
+/// Writes the float globals of `sg` into their block (laid out as `global_block` says).
+pub(crate) fn write_globals(b: &mut [f32; GLOBALS_LEN], sg: &ShaderGlobals) {
+    use super::build::global_block as at;
+    use crate::noise::Dual2;
+    use glam::Vec3;
+    // The whole block as one array: its offsets are constants, so the stores below need no
+    // bounds checks and no branches on strides.
+    let mut put3d = |at: usize, v: Dual2<Vec3>| {
+        b[at..at + 3].copy_from_slice(&v.val.to_array());
+        b[at + 3..at + 6].copy_from_slice(&v.dx.to_array());
+        b[at + 6..at + 9].copy_from_slice(&v.dy.to_array());
+    };
+    let c3 = Dual2::<Vec3>::constant;
+    put3d(at::P, sg.p);
+    put3d(at::I, sg.i);
+    put3d(at::N, c3(sg.n));
+    put3d(at::NG, c3(sg.ng));
+    put3d(at::DPDU, c3(sg.dpdu));
+    put3d(at::DPDV, c3(sg.dpdv));
+    put3d(at::PS, sg.ps);
+    put3d(at::DPDTIME, c3(sg.dpdtime));
+    for (at, v) in [
+        (at::U, sg.u),
+        (at::V, sg.v),
+        (at::TIME, D::constant(sg.time)),
+        (at::DTIME, D::constant(sg.dtime)),
+    ] {
+        b[at] = v.val;
+        b[at + 1] = v.dx;
+        b[at + 2] = v.dy;
     }
 }
 

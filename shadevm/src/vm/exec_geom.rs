@@ -32,7 +32,17 @@ fn length_d(a: V) -> D {
 }
 
 #[inline(always)]
-fn normalize_d(a: V) -> V {
+/// `p`, a `kind`, transformed by `m` (a normal by its inverse transpose), as `transform`
+/// does a value without partials.
+pub(crate) fn transform_value(kind: TripleKind, m: Mat4, p: Vec3) -> Vec3 {
+    match kind {
+        TripleKind::Point => xform_point(m, p),
+        TripleKind::Vector => m.transform_vector3(p),
+        TripleKind::Normal => inverse(m).transpose().transform_vector3(p),
+    }
+}
+
+pub(crate) fn normalize_d(a: V) -> V {
     let l = a.val.length();
     if l == 0.0 {
         return V::constant(Vec3::ZERO);
@@ -200,12 +210,7 @@ impl ShadingContext {
                 };
                 let f = &mut self.regs.f;
                 if !dst.has_derivs() {
-                    let p = get3(f, *src);
-                    let v = match kind {
-                        TripleKind::Point => xform_point(m, p),
-                        TripleKind::Vector => m.transform_vector3(p),
-                        TripleKind::Normal => inverse(m).transpose().transform_vector3(p),
-                    };
+                    let v = transform_value(*kind, m, get3(f, *src));
                     put3(f, *dst, v);
                     return;
                 }
@@ -292,7 +297,7 @@ impl ShadingContext {
 
     /// The matrix from space `from` to `to` (common when absent), reporting an unknown
     /// space once per name.
-    fn space_matrix(
+    pub(crate) fn space_matrix(
         &mut self,
         g: &ShaderGroup,
         sg: &ShaderGlobals,

@@ -12,9 +12,6 @@ use super::inst::{
     EnvironmentOp, Inst, Message, NoiseOp, TexOption, TextureInfoOp, TextureOp, Val,
 };
 use super::layout::{F, Regs};
-use super::strings::ShadeStrings;
-use crate::closure::arena::ArgRef;
-use crate::closure::{ClosureArg, ParamType};
 use crate::format::FormatArg;
 use crate::noise::{Dual2, NameSource, NoiseKind};
 use crate::texture::{Interp, TextureOpt, Wrap};
@@ -159,74 +156,6 @@ impl ShadingContext {
             Inst::Texture(op) => self.texture(g, op, svc),
             Inst::Environment(op) => self.environment(g, op, svc),
             other => unreachable!("instruction {other:?} has no handler"),
-        }
-    }
-
-    /// The closure instructions: components, products and sums.
-    pub(crate) fn closure(&mut self, g: &ShaderGroup, inst: &Inst) {
-        match inst {
-            Inst::Closure(op) if op.keywords.is_empty() => {
-                let w = match op.weight {
-                    Some(w) => triple(&self.regs.f, w),
-                    None => Vec3::ONE,
-                };
-                let start = self.arena.args_len();
-                for (v, ty) in op.args.iter().zip(g.registry.decl(op.id).params) {
-                    let f = &self.regs.f;
-                    match (*v, *ty) {
-                        // The frequent kinds by value, straight into their slots.
-                        (Val::F { f: o, .. }, ParamType::Triple) => {
-                            let k = |i: u32| f[(o.off + if o.n >= 3 { i } else { 0 }) as usize];
-                            self.arena.push_triple(k(0), k(1), k(2));
-                        }
-                        (Val::F { f: o, .. }, ParamType::Float) => {
-                            self.arena.push_float(get(f, o, 0))
-                        }
-                        (v, ty) => {
-                            let a = closure_arg_ref(&self.regs, &self.strings, g, v, ty);
-                            self.arena.push_arg(a);
-                        }
-                    }
-                }
-                let c = self.arena.component_pushed(op.id, w, start);
-                self.regs.c[op.dst as usize] = c;
-            }
-            Inst::Closure(op) => {
-                let w = match op.weight {
-                    Some(w) => triple(&self.regs.f, w),
-                    None => Vec3::ONE,
-                };
-                let decl = g.registry.decl(op.id);
-                let mut args = std::mem::take(&mut self.scratch.args);
-                let mut kws = std::mem::take(&mut self.scratch.keywords);
-                args.clear();
-                kws.clear();
-                for (v, ty) in op.args.iter().zip(decl.params.iter()) {
-                    args.push(closure_arg(&self.regs, &self.strings, g, *v, Some(*ty)));
-                }
-                for (k, v) in op.keywords.iter() {
-                    kws.push((
-                        k.clone(),
-                        closure_arg(&self.regs, &self.strings, g, *v, None),
-                    ));
-                }
-                let c = self.arena.component(op.id, w, &args, &kws);
-                self.regs.c[op.dst as usize] = c;
-                self.scratch.args = args;
-                self.scratch.keywords = kws;
-            }
-            Inst::ClMul { dst, c, w } => {
-                let w = triple(&self.regs.f, *w);
-                let c = self.arena.mul(self.regs.c[*c as usize], w);
-                self.regs.c[*dst as usize] = c;
-            }
-            Inst::ClAdd { dst, a, b } => {
-                let c = self
-                    .arena
-                    .add(self.regs.c[*a as usize], self.regs.c[*b as usize]);
-                self.regs.c[*dst as usize] = c;
-            }
-            other => unreachable!("{other:?} is not a closure instruction"),
         }
     }
 
@@ -811,65 +740,6 @@ fn eval_d<Dm: crate::noise::Domain<Value = D>>(
             kind.eval(p)
         };
         [v, D::constant(0.0), D::constant(0.0)]
-    }
-}
-
-/// [`closure_arg`] of a positional argument (of parameter type `ty`), a string by
-/// reference; built directly, not through a `ClosureArg` (each move of one through memory
-/// reloads in one piece what was stored in parts, a stall).
-#[inline(always)]
-fn closure_arg_ref<'a>(
-    regs: &Regs,
-    strings: &'a ShadeStrings,
-    g: &'a ShaderGroup,
-    v: Val,
-    ty: ParamType,
-) -> ArgRef<'a> {
-    let f = &regs.f;
-    match (v, ty) {
-        (Val::F { f: o, .. }, ParamType::Triple) => ArgRef::Triple(triple(f, o)),
-        (Val::F { f: o, .. }, ParamType::Int) => ArgRef::Int(get(f, o, 0) as i32),
-        (Val::F { f: o, .. }, _) => ArgRef::Float(get(f, o, 0)),
-        (Val::I { off, .. }, ParamType::Float) => ArgRef::Float(regs.i[off as usize] as f32),
-        (Val::I { off, .. }, ParamType::Triple) => {
-            ArgRef::Triple(Vec3::splat(regs.i[off as usize] as f32))
-        }
-        (Val::I { off, .. }, _) => ArgRef::Int(regs.i[off as usize]),
-        (Val::S { off, .. }, _) => {
-            ArgRef::Str(strings.resolve_shared(&g.strings, regs.s[off as usize]))
-        }
-        (Val::C { off, .. }, _) => ArgRef::Closure(regs.c[off as usize]),
-    }
-}
-
-/// A closure argument from its register, converted to the parameter type `ty` (`None`: a
-/// keyword, typed by the value). Inlined: returned through memory, a value is stored in
-/// parts and reloaded whole, a store-forwarding stall per argument.
-#[inline(always)]
-fn closure_arg(
-    regs: &Regs,
-    strings: &ShadeStrings,
-    g: &ShaderGroup,
-    v: Val,
-    ty: Option<ParamType>,
-) -> ClosureArg {
-    let f = &regs.f;
-    match (v, ty) {
-        (Val::F { f: o, .. }, Some(ParamType::Triple)) => ClosureArg::Triple(triple(f, o)),
-        (Val::F { f: o, .. }, Some(ParamType::Int)) => ClosureArg::Int(get(f, o, 0) as i32),
-        (Val::F { f: o, .. }, None) if o.n == 3 => ClosureArg::Triple(get3(f, o)),
-        (Val::F { f: o, .. }, _) => ClosureArg::Float(get(f, o, 0)),
-        (Val::I { off, .. }, Some(ParamType::Float)) => {
-            ClosureArg::Float(regs.i[off as usize] as f32)
-        }
-        (Val::I { off, .. }, Some(ParamType::Triple)) => {
-            ClosureArg::Triple(Vec3::splat(regs.i[off as usize] as f32))
-        }
-        (Val::I { off, .. }, _) => ClosureArg::Int(regs.i[off as usize]),
-        (Val::S { off, .. }, _) => {
-            ClosureArg::Str(strings.resolve_arc(&g.strings, regs.s[off as usize]))
-        }
-        (Val::C { off, .. }, _) => ClosureArg::Closure(regs.c[off as usize]),
     }
 }
 

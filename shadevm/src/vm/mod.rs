@@ -26,12 +26,14 @@
 //! instruction) can reuse the decoded program unchanged.
 
 mod access;
+mod batch;
 mod build;
 mod color;
 mod decode_data;
 mod decode_math;
 mod decode_query;
 mod exec;
+mod exec_closure;
 mod exec_geom;
 mod exec_pure;
 mod exec_query;
@@ -42,10 +44,12 @@ mod layout;
 mod lower;
 mod math;
 mod prune;
+mod regview;
 mod spline;
 mod strings;
 mod unchecked;
 
+pub use batch::{BatchContext, LANES};
 pub use build::{ConnectionSpec, GroupError, Layer, LayerSpec, ParamValue, ShaderGroup};
 pub use color::{blackbody, transform as transform_color};
 pub use exec::ShadingContext;
