@@ -93,6 +93,12 @@ struct SampleScratch<'s> {
     cameras: Vec<CameraRay>,
     rays: Vec<Ray>,
     hits: Vec<Option<crate::accel::RayHit<'s>>>,
+    /// Each sample's first hit with its surface, when something reads it.
+    surfaces: Vec<Option<crate::accel::Hit>>,
+    /// Camera hits to shade ahead, with their material's address (to gather them by it).
+    pending: Vec<(usize, crate::trace::shade::CameraHit)>,
+    /// Each sample's first hit, shaded ahead.
+    first: Vec<crate::trace::shade::FirstShade>,
 }
 
 /// A camera ray as the scene traces it.
@@ -928,7 +934,18 @@ impl Renderer {
         } else {
             None
         };
-        self.shade_sample(view, &cr, hit, shading, values, put);
+        let full = Self::full_surface(view, hit);
+        self.shade_sample(view, &cr, hit, full, None, shading, values, put);
+    }
+
+    /// The full surface of a first hit, once, for the path tracer and the built-ins that
+    /// read more than the point; `None` when nothing reads it.
+    fn full_surface(
+        view: &ViewSampling<'_>,
+        hit: Option<crate::accel::RayHit<'_>>,
+    ) -> Option<crate::accel::Hit> {
+        let full = view.traced || view.details || view.normals;
+        hit.filter(|_| full).map(|h| h.surface())
     }
 
     /// The samples at `rasters` (with their ids, for the path tracer's random numbers),
@@ -966,19 +983,94 @@ impl Renderer {
             let nanos = started.elapsed().as_nanos() as u64;
             view.traversal.record(stream, samples.len(), nanos);
         }
-        for ((&(raster, id), cr), hit) in samples.iter().zip(&scratch.cameras).zip(&scratch.hits) {
+        scratch.surfaces.clear();
+        (scratch.surfaces).extend(scratch.hits.iter().map(|h| Self::full_surface(view, *h)));
+        let ahead = match shading {
+            Some((sc, _)) if view.traced && sc.settings.batch_shading => {
+                Self::shade_ahead(sc, tt, scratch);
+                true
+            }
+            _ => false,
+        };
+        let SampleScratch {
+            cameras,
+            hits,
+            surfaces,
+            first,
+            ..
+        } = scratch;
+        let all = samples
+            .iter()
+            .zip(cameras.iter())
+            .zip(hits.iter())
+            .zip(surfaces.iter());
+        for (k, (((&(raster, id), cr), hit), surface)) in all.enumerate() {
             let sh = shading.map(|(sc, lost)| (sc, &mut *tt, id, lost));
-            self.shade_sample(view, cr, *hit, sh, values, |li, v| put(raster, li, v));
+            let pre = if ahead { first.get_mut(k) } else { None };
+            let (hit, surface) = (*hit, *surface);
+            self.shade_sample(view, cr, hit, surface, pre, sh, values, |li, v| {
+                put(raster, li, v)
+            });
+        }
+    }
+
+    /// Shades the samples' camera hits ahead of their paths, gathered by material into
+    /// batches (`ThreadShading::shade_camera_hits`), into `scratch.first`.
+    fn shade_ahead(
+        sc: &crate::trace::ShadingScene<'_>,
+        tt: &mut TraceThread,
+        scratch: &mut SampleScratch<'_>,
+    ) {
+        let n = scratch.cameras.len();
+        scratch.first.resize_with(n, Default::default);
+        for f in &mut scratch.first {
+            f.sp = None;
+        }
+        scratch.pending.clear();
+        for (k, (cr, hit)) in scratch.cameras.iter().zip(&scratch.surfaces).enumerate() {
+            let Some(hit) = hit else { continue };
+            let Some(inst) = sc
+                .instances
+                .get(hit.instance as usize)
+                .and_then(|i| i.as_ref())
+            else {
+                continue;
+            };
+            // A holdout at the camera stops the path before any shading.
+            if cr.is_cancelled() || inst.matte {
+                continue;
+            }
+            let group = Arc::as_ptr(inst.material_at(hit.triangle)) as usize;
+            let dir = cr.direction.normalize_or_zero().as_vec3();
+            let diffs = crate::trace::path::camera_diffs(cr, hit);
+            scratch.pending.push((group, (k, *hit, dir, diffs)));
+        }
+        // Stable: each material's hits stay in sample order.
+        scratch.pending.sort_by_key(|p| p.0);
+        let mut hits = Vec::new();
+        for run in scratch.pending.chunk_by(|a, b| a.0 == b.0) {
+            let (_, (_, first_hit, ..)) = &run[0];
+            let Some(inst) = sc.instances[first_hit.instance as usize].as_ref() else {
+                continue;
+            };
+            let group = inst.material_at(first_hit.triangle);
+            hits.clear();
+            hits.extend(run.iter().map(|p| p.1));
+            tt.th
+                .shade_camera_hits(sc, group, &hits, &mut scratch.first);
         }
     }
 
     /// Hands each layer's values of a camera ray to `put`: built-ins from its first hit
     /// `hit`, `Ci` and AOVs from the path tracer (when `shading`).
+    #[allow(clippy::too_many_arguments)]
     fn shade_sample(
         &self,
         view: &ViewSampling<'_>,
         cr: &CameraRay,
         hit: Option<crate::accel::RayHit<'_>>,
+        full: Option<crate::accel::Hit>,
+        first_shade: Option<&mut crate::trace::shade::FirstShade>,
         shading: Option<SampleShading<'_, '_>>,
         values: &mut Vec<f32>,
         mut put: impl FnMut(usize, &[f32]),
@@ -990,16 +1082,8 @@ impl Renderer {
             layer_groups,
             traced,
             details,
-            normals,
             ..
         } = *view;
-        // The full surface once, for the path tracer and the built-ins that read more
-        // than the point.
-        let full = if traced || details || normals {
-            hit.map(|h| h.surface())
-        } else {
-            None
-        };
         let surface = hit.map(|h| self.surface(&h, full.as_ref(), camera, details));
         let mut path = None;
         let mut scene = None;
@@ -1009,7 +1093,15 @@ impl Renderer {
             // the environment.
             if traced && !cr.is_cancelled() {
                 let mut rng = crate::trace::rng::Rng::for_sample(id.x, id.y, id.index, id.seed);
-                let r = crate::trace::trace_path(sc, &mut t.th, &mut t.bsdf, cr, full, &mut rng);
+                let r = crate::trace::trace_path(
+                    sc,
+                    &mut t.th,
+                    &mut t.bsdf,
+                    cr,
+                    full,
+                    first_shade,
+                    &mut rng,
+                );
                 if r.discarded {
                     lost.fetch_add(1, Ordering::Relaxed);
                 }

@@ -7,7 +7,7 @@ use nodal_shadevm::vm::ray;
 
 use super::rng::Rng;
 use super::settings::Strategy;
-use super::shade::{PointDiffs, ThreadShading};
+use super::shade::{FirstShade, PointDiffs, ThreadShading};
 use super::{LightSource, MAX_GROUPS, ShadingScene};
 use crate::accel::{Hit, Ray};
 use crate::bsdf::{Bsdf, RayDepth, SampleKind};
@@ -113,7 +113,7 @@ fn shadow_ray(hit: &Hit, ls: &super::lights::LightSample) -> Ray {
 }
 
 /// Where the camera ray's neighbours meet the hit's tangent plane.
-fn camera_diffs(cr: &CameraRay, hit: &Hit) -> Option<PointDiffs> {
+pub(crate) fn camera_diffs(cr: &CameraRay, hit: &Hit) -> Option<PointDiffs> {
     let n = hit.ng_world;
     let p = hit.p_world;
     let at = |o: DVec3, d: DVec3| -> Option<DVec3> {
@@ -134,12 +134,16 @@ fn camera_diffs(cr: &CameraRay, hit: &Hit) -> Option<PointDiffs> {
 /// traced already (`first_hit`: the surface of what `Scene::intersect_masked` of the ray
 /// with `ray::CAMERA` returns), so that a camera ray is traced once for every layer, and
 /// can be traced with others (`Scene::intersect_stream`).
+///
+/// `first_shade`: the first hit already shaded (`ThreadShading::shade_camera_hits`), when
+/// it was.
 pub fn trace_path(
     scene: &ShadingScene<'_>,
     th: &mut ThreadShading,
     bsdf: &mut Bsdf,
     cr: &CameraRay,
     first_hit: Option<Hit>,
+    mut first_shade: Option<&mut FirstShade>,
     rng: &mut Rng,
 ) -> PathResult {
     let s = &scene.settings;
@@ -170,6 +174,7 @@ pub fn trace_path(
     let mut first = true;
     let mut camera_hit = Some(first_hit);
     loop {
+        let from_camera = camera_hit.is_some();
         let hit = match camera_hit.take() {
             Some(h) => h,
             None => scene
@@ -211,16 +216,29 @@ pub fn trace_path(
             // A holdout: it cuts the alpha and shows nothing.
             break;
         }
-        let diffs = if first { camera_diffs(cr, &hit) } else { None };
-        let sp = th.shade(
-            scene,
-            inst.material_at(hit.triangle),
-            &hit,
-            dir,
-            diffs,
-            raytype,
-            false,
-        );
+        let pre = if from_camera {
+            first_shade.take().and_then(|f| Some((f.sp?, &mut f.flat)))
+        } else {
+            None
+        };
+        let sp = match pre {
+            Some((sp, flat)) => {
+                std::mem::swap(&mut th.flat, flat);
+                sp
+            }
+            None => {
+                let diffs = if first { camera_diffs(cr, &hit) } else { None };
+                th.shade(
+                    scene,
+                    inst.material_at(hit.triangle),
+                    &hit,
+                    dir,
+                    diffs,
+                    raytype,
+                    false,
+                )
+            }
+        };
         let flat = &th.flat;
         if inst.emissive_at(hit.triangle) && flat.emission != Vec3::ZERO {
             let w = prev_pdf.map_or(1.0, |p| {

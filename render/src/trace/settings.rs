@@ -49,6 +49,9 @@ pub struct TraceSettings {
     pub clamp_indirect: f32,
     /// Paths shorter than this never meet Russian roulette.
     pub roulette_depth: u32,
+    /// `.global` `nodal.batchshading` (int, default 1), a diagnostic dial: camera hits are
+    /// shaded eight at a time (0: one at a time). Both give the same image, bit for bit.
+    pub batch_shading: bool,
 }
 
 fn num(g: &Attributes, name: &str) -> Option<f64> {
@@ -98,6 +101,7 @@ impl TraceSettings {
                 .unwrap_or(1),
             clamp_indirect: num(g, "clamp.indirect").map(|x| x as f32).unwrap_or(0.0),
             roulette_depth: 3,
+            batch_shading: num(g, "nodal.batchshading").is_none_or(|x| x != 0.0),
         }
     }
 }
