@@ -213,7 +213,7 @@ impl BatchContext {
             // SAFETY (the `unsafe` blocks): `soa` is a copy of the plan's image of `g`, and
             // the group's builder checked every instruction with `unchecked::in_bounds`
             // against that image's sizes.
-            match *inst {
+            soa::native_match!(&mut self.soa, inst, {
                 Inst::Jump(t) => pc = t as usize,
                 Inst::JumpIfZero { cond, target } => {
                     let c = unsafe { self.soa.ia(cond) };
@@ -273,12 +273,16 @@ impl BatchContext {
                     }
                     self.step(run, &c.copy, &run.plan.conns[conn as usize]);
                 }
-                Inst::CopyF1s { skip, .. } | Inst::CopyCs { skip, .. } => {
-                    unsafe { soa::run(&mut self.soa, inst) };
+                Inst::CopyF1s { ref pairs, skip } => {
+                    unsafe { soa::copy_pairs(&mut self.soa.f, pairs) };
+                    pc += skip as usize;
+                }
+                Inst::CopyCs { ref pairs, skip } => {
+                    unsafe { soa::copy_pairs(&mut self.soa.c, pairs) };
                     pc += skip as usize;
                 }
                 _ => self.step(run, inst, &steps[at]),
-            }
+            })
         }
         Ok(())
     }

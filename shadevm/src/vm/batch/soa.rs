@@ -10,7 +10,7 @@ use super::LANES;
 use crate::closure::ClosureRef;
 use crate::vm::exec::cmp;
 use crate::vm::exec_pure::int_op;
-use crate::vm::inst::{Bin, Inst, V3};
+use crate::vm::inst::{Bin, Inst, Un, V3};
 use crate::vm::layout::Regs;
 use crate::vm::math;
 use crate::vm::strings::StrId;
@@ -64,7 +64,7 @@ impl SoaRegs {
     /// # Safety
     /// `k < self.f.len()`.
     #[inline(always)]
-    unsafe fn fa(&self, k: u32) -> Lf {
+    pub(crate) unsafe fn fa(&self, k: u32) -> Lf {
         // SAFETY: the caller's.
         unsafe { *self.f.get_unchecked(k as usize) }
     }
@@ -72,7 +72,7 @@ impl SoaRegs {
     /// # Safety
     /// `k < self.f.len()`.
     #[inline(always)]
-    unsafe fn set_fa(&mut self, k: u32, v: Lf) {
+    pub(crate) unsafe fn set_fa(&mut self, k: u32, v: Lf) {
         // SAFETY: the caller's.
         unsafe { *self.f.get_unchecked_mut(k as usize) = v }
     }
@@ -191,7 +191,7 @@ fn lanes<T: Copy + Default>(f: impl Fn(usize) -> T) -> [T; LANES] {
 }
 
 #[inline(always)]
-fn map1(x: Lf, f: impl Fn(f32) -> f32) -> Lf {
+pub(crate) fn map1(x: Lf, f: impl Fn(f32) -> f32) -> Lf {
     lanes(|l| f(x[l]))
 }
 
@@ -200,81 +200,124 @@ fn map2(x: Lf, y: Lf, f: impl Fn(f32, f32) -> f32) -> Lf {
     lanes(|l| f(x[l], y[l]))
 }
 
+/// `f` on every lane, its operation chosen once for the lanes (the frequent ones known
+/// inside the loop, so `math::unary_fast` folds to them).
+#[inline(always)]
+pub(crate) fn unary(f: Un, x: Lf) -> Lf {
+    match f {
+        Un::Neg => map1(x, |v| math::unary_fast(Un::Neg, v)),
+        Un::Abs => map1(x, |v| math::unary_fast(Un::Abs, v)),
+        Un::Floor => map1(x, |v| math::unary_fast(Un::Floor, v)),
+        Un::Sqrt => map1(x, |v| math::unary_fast(Un::Sqrt, v)),
+        f => map1(x, |v| math::unary_fast(f, v)),
+    }
+}
+
 /// `f` on every lane, its operation chosen once for the lanes.
 #[inline(always)]
-fn binary(f: Bin, x: Lf, y: Lf) -> Lf {
+pub(crate) fn binary(f: Bin, x: Lf, y: Lf) -> Lf {
+    // Each arm with its operation known, so `math::binary` folds to it inside the loop.
     match f {
         Bin::Add => map2(x, y, |a, b| a + b),
         Bin::Sub => map2(x, y, |a, b| a - b),
         Bin::Mul => map2(x, y, |a, b| a * b),
+        Bin::Div => map2(x, y, |a, b| math::binary(Bin::Div, a, b)),
+        Bin::Min => map2(x, y, |a, b| math::binary(Bin::Min, a, b)),
+        Bin::Max => map2(x, y, |a, b| math::binary(Bin::Max, a, b)),
         f => map2(x, y, |a, b| math::binary(f, a, b)),
     }
 }
 
 /// Copies `n` entries from `src` to `dst` within one file; a range outside it copies
 /// nothing (a group whose code has one fails to build).
-fn copy_run<T: Copy>(file: &mut [T], dst: u32, src: u32, n: u32) {
+pub(crate) fn copy_run<T: Copy>(file: &mut [T], dst: u32, src: u32, n: u32) {
     let (d, s, n) = (dst as usize, src as usize, n as usize);
     if s + n <= file.len() && d + n <= file.len() {
         file.copy_within(s..s + n, d);
     }
 }
 
-/// Runs the native instruction `inst` (see [`is_native`]) on every lane.
+/// The match that runs the native instructions on registers `$r` (a `&mut SoaRegs`),
+/// every lane, followed by `$arms`, the arms of every other instruction — so the batch loop
+/// dispatches once per instruction, as `exec_pure::pure_match` lets the one-point loop do.
+/// The runs of copies (`CopyF1s`, `CopyCs`) are left to `$arms`: the loop steps over the
+/// copies they fuse.
 ///
-/// # Safety
-/// `inst` passes [`in_bounds`](crate::vm::unchecked::in_bounds) for registers of `r`'s sizes
-/// (the group builder checks every instruction against the group's image, which `r` is a
-/// copy of).
-#[inline(always)]
-pub(crate) unsafe fn run(r: &mut SoaRegs, inst: &Inst) {
-    // SAFETY (each `unsafe` below): the caller's.
-    unsafe {
-        match *inst {
-            Inst::UnaryS { f, dst, a } => r.set_fa(dst, map1(r.fa(a), |x| math::unary_fast(f, x))),
-            Inst::BinaryS { f, dst, a, b } => r.set_fa(dst, binary(f, r.fa(a), r.fa(b))),
-            Inst::AddS { dst, a, b } => r.set_fa(dst, binary(Bin::Add, r.fa(a), r.fa(b))),
-            Inst::SubS { dst, a, b } => r.set_fa(dst, binary(Bin::Sub, r.fa(a), r.fa(b))),
-            Inst::MulS { dst, a, b } => r.set_fa(dst, binary(Bin::Mul, r.fa(a), r.fa(b))),
-            Inst::DivS { dst, a, b } => r.set_fa(dst, binary(Bin::Div, r.fa(a), r.fa(b))),
-            Inst::CopyF1 { dst, src } => r.set_fa(dst, r.fa(src)),
+/// Safety: the instruction passes [`in_bounds`](crate::vm::unchecked::in_bounds) for
+/// registers of `$r`'s sizes (the group builder checks every instruction against the
+/// group's image, which `$r` is a copy of).
+macro_rules! native_match {
+    ($r:expr, $inst:expr, { $($arms:tt)* }) => {{
+        #[allow(unused_imports)]
+        use $crate::vm::batch::soa::{binary, binary3, copy_run, map1};
+        #[allow(unused_imports)]
+        use $crate::vm::inst::{Bin, Inst};
+        let r: &mut $crate::vm::batch::soa::SoaRegs = $r;
+        // SAFETY (each `unsafe`): see the macro's documentation.
+        match *$inst {
+            Inst::UnaryS { f, dst, a } => unsafe { r.set_fa(dst, $crate::vm::batch::soa::unary(f, r.fa(a))) },
+            Inst::BinaryS { f, dst, a, b } => unsafe { r.set_fa(dst, binary(f, r.fa(a), r.fa(b))) },
+            Inst::AddS { dst, a, b } => unsafe { r.set_fa(dst, binary(Bin::Add, r.fa(a), r.fa(b))) },
+            Inst::SubS { dst, a, b } => unsafe { r.set_fa(dst, binary(Bin::Sub, r.fa(a), r.fa(b))) },
+            Inst::MulS { dst, a, b } => unsafe { r.set_fa(dst, binary(Bin::Mul, r.fa(a), r.fa(b))) },
+            Inst::DivS { dst, a, b } => unsafe { r.set_fa(dst, binary(Bin::Div, r.fa(a), r.fa(b))) },
+            Inst::CopyF1 { dst, src } => unsafe { r.set_fa(dst, r.fa(src)) },
             // Value by value in order, as the one-point forms go, so a destination
             // overlapping an operand reads what they would.
             Inst::Unary3 { f, dst, a } => {
                 for k in 0..3 {
-                    r.set_fa(dst + k, map1(r.fa(a.at(k)), |x| math::unary(f, x)));
+                    unsafe { r.set_fa(dst + k, map1(r.fa(a.at(k)), |x| $crate::vm::math::unary(f, x))) };
                 }
             }
-            Inst::Binary3 { f, dst, a, b } => binary3(r, f, dst, a, b),
+            Inst::Binary3 { f, dst, a, b } => unsafe { binary3(r, f, dst, a, b) },
             Inst::CopyF3 { dst, src } => {
                 for k in 0..3 {
-                    r.set_fa(dst + k, r.fa(src.at(k)));
+                    unsafe { r.set_fa(dst + k, r.fa(src.at(k))) };
                 }
             }
-            Inst::CmpF1 { op, dst, a, b } => r.set_ia(dst, r.cmp_f(op, a, b)),
-            Inst::CmpI { op, dst, a, b } => r.set_ia(dst, r.cmp_i(op, a, b)),
-            Inst::IBinary { f, dst, a, b } => r.set_ia(dst, r.int_op(f, a, b)),
+            Inst::CmpF1 { op, dst, a, b } => unsafe { r.set_ia(dst, r.cmp_f(op, a, b)) },
+            Inst::CmpI { op, dst, a, b } => unsafe { r.set_ia(dst, r.cmp_i(op, a, b)) },
+            Inst::IBinary { f, dst, a, b } => unsafe { r.set_ia(dst, r.int_op(f, a, b)) },
             Inst::CopyI { dst, src, n } => copy_run(&mut r.i, dst, src, n),
             Inst::CopyS { dst, src, n } => copy_run(&mut r.s, dst, src, n),
             Inst::CopyC { dst, src, n } => copy_run(&mut r.c, dst, src, n),
             Inst::NullC { dst, n } => {
                 let (d, n) = (dst as usize, n as usize);
                 if let Some(run) = r.c.get_mut(d..d + n) {
-                    run.fill([ClosureRef::NULL; LANES]);
+                    run.fill([$crate::closure::ClosureRef::NULL; $crate::vm::batch::LANES]);
                 }
             }
-            Inst::CopyF1s { ref pairs, .. } => {
-                for &(d, s) in pairs.iter() {
-                    r.set_fa(d, r.fa(s));
-                }
-            }
-            Inst::CopyCs { ref pairs, .. } => {
-                for &(d, s) in pairs.iter() {
-                    let v = *r.c.get_unchecked(s as usize);
-                    *r.c.get_unchecked_mut(d as usize) = v;
-                }
-            }
-            _ => unreachable!("{inst:?} is not a native batch instruction"),
+            $($arms)*
+        }
+    }};
+}
+pub(crate) use native_match;
+
+/// Runs the native instruction `inst` (see [`is_native`]) on every lane.
+///
+/// # Safety
+/// As for [`native_match`].
+#[inline(always)]
+pub(crate) unsafe fn run(r: &mut SoaRegs, inst: &Inst) {
+    native_match!(r, inst, {
+        // SAFETY: the caller's.
+        Inst::CopyF1s { ref pairs, .. } => unsafe { copy_pairs(&mut r.f, pairs) },
+        Inst::CopyCs { ref pairs, .. } => unsafe { copy_pairs(&mut r.c, pairs) },
+        _ => unreachable!("{inst:?} is not a native batch instruction"),
+    })
+}
+
+/// A run of copies, `(dst, src)` register pairs of one file, in order.
+///
+/// # Safety
+/// Every register of `pairs` is within `file`.
+#[inline(always)]
+pub(crate) unsafe fn copy_pairs<T: Copy>(file: &mut [T], pairs: &[(u32, u32)]) {
+    for &(d, s) in pairs {
+        // SAFETY: the caller's.
+        unsafe {
+            let v = *file.get_unchecked(s as usize);
+            *file.get_unchecked_mut(d as usize) = v;
         }
     }
 }
@@ -282,7 +325,7 @@ pub(crate) unsafe fn run(r: &mut SoaRegs, inst: &Inst) {
 /// # Safety
 /// The three values of `dst`, `a` and `b` are float registers of `r`.
 #[inline(always)]
-unsafe fn binary3(r: &mut SoaRegs, f: Bin, dst: u32, a: V3, b: V3) {
+pub(crate) unsafe fn binary3(r: &mut SoaRegs, f: Bin, dst: u32, a: V3, b: V3) {
     for k in 0..3 {
         // SAFETY: the caller's.
         unsafe { r.set_fa(dst + k, binary(f, r.fa(a.at(k)), r.fa(b.at(k)))) };
