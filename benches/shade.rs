@@ -272,13 +272,14 @@ impl Shader<'_> {
     fn shade_batched(&mut self, batch: &mut BatchContext, points: &[Point], flatten: bool) -> f64 {
         let mut sum = 0.0f64;
         let mut sgs = Vec::with_capacity(LANES);
+        let mut hits = Vec::with_capacity(LANES);
         for chunk in points.chunks(LANES) {
-            let services: Vec<HitServices<'_>> = chunk
-                .iter()
-                .map(|p| services(self.prepared, &self.spaces, &self.textures, p))
-                .collect();
+            hits.clear();
+            hits.extend(
+                (chunk.iter()).map(|p| services(self.prepared, &self.spaces, &self.textures, p)),
+            );
             let mut svc: [&dyn Services; LANES] = [&NoServices; LANES];
-            for (to, s) in svc.iter_mut().zip(&services) {
+            for (to, s) in svc.iter_mut().zip(&hits) {
                 *to = s;
             }
             sgs.clear();

@@ -264,26 +264,21 @@ impl Footprint {
         }
     }
 
-    /// The footprint's registers of `soa`, on every lane, back to `image`'s values.
-    ///
-    /// # Safety
-    /// [`within`](Self::within) holds for `image`'s sizes, and `soa` has the same sizes.
-    pub unsafe fn restore(&self, image: &SoaRegs, soa: &mut SoaRegs) {
-        #[inline(always)]
-        unsafe fn each<T: Copy>(regs: &[u32], from: &[T], to: &mut [T]) {
-            for &k in regs {
-                let k = k as usize;
-                // SAFETY: the caller's.
-                unsafe { *to.get_unchecked_mut(k) = *from.get_unchecked(k) };
-            }
+    /// The footprint's registers with their values in `image`: what [`Resets::apply`]
+    /// puts back. `None` unless [`within`](Self::within) `image`.
+    pub fn resets(&self, image: &Regs) -> Option<Resets> {
+        if !self.within(image) {
+            return None;
         }
-        // SAFETY: the caller's.
-        unsafe {
-            each(&self.f, &image.f, &mut soa.f);
-            each(&self.i, &image.i, &mut soa.i);
-            each(&self.s, &image.s, &mut soa.s);
-            each(&self.c, &image.c, &mut soa.c);
+        fn each<T: Copy>(regs: &[u32], from: &[T]) -> Box<[(u32, T)]> {
+            regs.iter().map(|&k| (k, from[k as usize])).collect()
         }
+        Some(Resets {
+            f: each(&self.f, &image.f),
+            i: each(&self.i, &image.i),
+            s: each(&self.s, &image.s),
+            c: each(&self.c, &image.c),
+        })
     }
 
     /// Whether every register is within registers of `r`'s sizes: what [`load`] and
@@ -410,6 +405,39 @@ fn push(regs: &mut Vec<u32>, start: u32, n: u32) {
         let r = start.saturating_add(k);
         if !regs.contains(&r) {
             regs.push(r);
+        }
+    }
+}
+
+/// Registers and the values a shade starts them at, packed (a few hundred bytes read per
+/// shade, rather than the lane-wide image).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Resets {
+    f: Box<[(u32, f32)]>,
+    i: Box<[(u32, i32)]>,
+    s: Box<[(u32, crate::vm::strings::StrId)]>,
+    c: Box<[(u32, crate::closure::ClosureRef)]>,
+}
+
+impl Resets {
+    /// Every register back to its value, on every lane.
+    ///
+    /// # Safety
+    /// `soa` has the sizes of the image the resets were taken from.
+    pub unsafe fn apply(&self, soa: &mut SoaRegs) {
+        #[inline(always)]
+        unsafe fn each<T: Copy>(resets: &[(u32, T)], to: &mut [[T; LANES]]) {
+            for &(k, v) in resets {
+                // SAFETY: the caller's (`resets` checked the registers against the image).
+                unsafe { *to.get_unchecked_mut(k as usize) = [v; LANES] };
+            }
+        }
+        // SAFETY: the caller's.
+        unsafe {
+            each(&self.f, &mut soa.f);
+            each(&self.i, &mut soa.i);
+            each(&self.s, &mut soa.s);
+            each(&self.c, &mut soa.c);
         }
     }
 }

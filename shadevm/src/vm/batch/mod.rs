@@ -120,9 +120,9 @@ impl BatchContext {
             }
         }
         if self.loaded == plan.id {
-            // SAFETY: the plan checked `written` against the group's image, which `soa`
+            // SAFETY: the plan took `resets` from the group's image, which `soa`
             // is a copy of.
-            unsafe { plan.written.restore(&plan.image, &mut self.soa) };
+            unsafe { plan.resets.apply(&mut self.soa) };
         } else {
             self.soa.reset_from(&plan.image);
             self.loaded = plan.id;

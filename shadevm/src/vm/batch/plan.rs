@@ -2,7 +2,7 @@
 //! once, lane by lane with a footprint, or — when some instruction can be neither — not at
 //! all (the group is shaded one point at a time).
 
-use super::footprint::Footprint;
+use super::footprint::{Footprint, Resets};
 use super::lanewise::Each;
 use super::soa::{SoaRegs, is_native};
 use crate::vm::build::{GLOBALS_LEN, ShaderGroup};
@@ -30,9 +30,9 @@ pub(crate) struct Plan {
     /// Unique among the plans of a process: which image a batch's registers hold.
     pub id: u64,
     pub image: SoaRegs,
-    /// Every register an instruction may write: what a shade must reset (the others keep
-    /// the image's values from shade to shade).
-    pub written: Footprint,
+    /// Every register an instruction may write, with its image value: what a shade must
+    /// reset (the others keep the image's values from shade to shade).
+    pub resets: Resets,
     /// The offsets in the globals' block of the globals an instruction touches: what a
     /// shade writes of each point's globals.
     pub globals: Box<[usize]>,
@@ -117,14 +117,14 @@ impl Plan {
             .filter(|k| (block..block + GLOBALS_LEN).contains(k))
             .map(|k| k - block)
             .collect();
-        if !written.within(&g.init) {
+        let Some(resets) = written.resets(&g.init) else {
             return Err("a write outside the group's registers".into());
-        }
+        };
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         Ok(Plan {
             id: NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             image: SoaRegs::broadcast(&g.init),
-            written,
+            resets,
             globals,
             code,
             conns,
