@@ -32,9 +32,12 @@
 mod cell;
 mod dual;
 mod hash;
+mod lanes;
 mod names;
 mod periodic;
 mod perlin;
+#[cfg(target_arch = "x86_64")]
+mod perlin_avx2;
 pub(crate) mod perlin_lanes;
 #[cfg(target_arch = "x86_64")]
 mod perlin_sse2;
