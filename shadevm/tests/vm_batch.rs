@@ -110,6 +110,7 @@ const TEST_SHADERS: &[&str] = &[
     "structs",
     "vm_access",
     "vm_batch",
+    "vm_batch_messages",
     "vm_arith",
     "vm_chain",
     "vm_closures",
@@ -190,6 +191,43 @@ fn points_that_part_at_a_branch_finish_alone_with_their_own_results() {
         &vec![sgs[3].clone(); LANES],
         "vm_batch, one point eight times",
     );
+}
+
+#[test]
+fn a_batch_says_its_points_problems_in_point_order() {
+    // Point 0 meets the second index out of range, point 1 the first: one point at a
+    // time says point 0's, then point 1's; so must a batch, which runs each instruction
+    // for both points before the next.
+    let g = single("vm_batch_messages", vec![]);
+    assert_eq!(g.batchable(), Ok(()));
+    let at = |u: f32, v: f32| {
+        let mut sg = grid(0, 0, 2, 2);
+        (sg.u.val, sg.v.val) = (u, v);
+        sg
+    };
+    let sgs = [at(0.1, 0.9), at(0.9, 0.1), at(0.95, 0.95), at(0.2, 0.3)];
+    same_both_ways(&g, &sgs, "two points, two problems");
+    let svc = TestServices::default();
+    let mut batch = BatchContext::new();
+    batch.execute(&g, &sgs, &vec![&svc as &dyn Services; sgs.len()]);
+    let said = svc.errors();
+    let (second, first) = (said.find("osl:14"), said.find("osl:13"));
+    assert!(
+        second.is_some() && first.is_some() && second < first,
+        "{said}"
+    );
+    // Globals no instruction reads still hold each point's values (P here).
+    same_both_ways(&g, &globals(2 * LANES + 1), "globals nobody reads");
+}
+
+#[test]
+fn a_large_array_read_by_a_run_time_index_keeps_its_group_point_by_point() {
+    // Lane by lane, an element access copies the whole array in and out for every point:
+    // the group is shaded point by point instead (and gives the same results).
+    let g = single("vm_batch_bigarray", vec![]);
+    let why = g.batchable().expect_err("a 200-float array by index");
+    assert!(why.contains("SetF") || why.contains("GetF"), "{why}");
+    same_both_ways(&g, &globals(LANES + 3), "vm_batch_bigarray");
 }
 
 #[test]

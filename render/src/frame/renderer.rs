@@ -99,6 +99,8 @@ struct SampleScratch<'s> {
     pending: Vec<(usize, crate::trace::shade::CameraHit)>,
     /// Each sample's first hit, shaded ahead.
     first: Vec<crate::trace::shade::FirstShade>,
+    /// One material's hits of `pending`.
+    run: Vec<crate::trace::shade::CameraHit>,
 }
 
 /// A camera ray as the scene traces it.
@@ -1047,7 +1049,7 @@ impl Renderer {
         }
         // Stable: each material's hits stay in sample order.
         scratch.pending.sort_by_key(|p| p.0);
-        let mut hits = Vec::new();
+        let hits = &mut scratch.run;
         for run in scratch.pending.chunk_by(|a, b| a.0 == b.0) {
             let (_, (_, first_hit, ..)) = &run[0];
             let Some(inst) = sc.instances[first_hit.instance as usize].as_ref() else {
@@ -1056,8 +1058,7 @@ impl Renderer {
             let group = inst.material_at(first_hit.triangle);
             hits.clear();
             hits.extend(run.iter().map(|p| p.1));
-            tt.th
-                .shade_camera_hits(sc, group, &hits, &mut scratch.first);
+            tt.th.shade_camera_hits(sc, group, hits, &mut scratch.first);
         }
     }
 

@@ -19,6 +19,9 @@ pub struct ThreadShading {
     pub ctx: ShadingContext,
     /// For camera hits, shaded [`LANES`] at a time.
     pub batch: BatchContext,
+    /// A batch's globals and surfaces (buffers kept from batch to batch).
+    batch_globals: Vec<ShaderGlobals>,
+    batch_surfaces: Vec<SurfacePoint>,
     pub flat: Flattened,
     /// A second result, for light shaders run while a surface's result is still in use.
     pub light_flat: Flattened,
@@ -248,9 +251,8 @@ impl ThreadShading {
         hits: &[CameraHit],
         out: &mut [FirstShade],
     ) {
-        let mut sgs = Vec::with_capacity(LANES);
         let mut services = Vec::with_capacity(LANES);
-        let mut sps = Vec::with_capacity(LANES);
+        let (sgs, sps) = (&mut self.batch_globals, &mut self.batch_surfaces);
         for chunk in hits.chunks(LANES) {
             sgs.clear();
             services.clear();
@@ -265,8 +267,8 @@ impl ThreadShading {
             for (to, s) in svc.iter_mut().zip(&services) {
                 *to = s;
             }
-            self.batch.execute(group, &sgs, &svc[..chunk.len()]);
-            for (l, ((sample, ..), sp)) in chunk.iter().zip(&sps).enumerate() {
+            self.batch.execute(group, sgs, &svc[..chunk.len()]);
+            for (l, ((sample, ..), sp)) in chunk.iter().zip(sps.iter()).enumerate() {
                 let root = self.batch.result_closure(group, l);
                 let slot = &mut out[*sample];
                 (self.batch.arena(l)).flatten_into(root, group.registry(), &mut slot.flat);

@@ -21,6 +21,9 @@ pub struct ShadingContext {
     pub(crate) ran: Vec<bool>,
     /// Ops that already reported a run-time problem in this context (reported once each).
     pub(crate) reported: HashSet<u32>,
+    /// A batch lane's messages, kept (with their once-per-op keys) for the batch to say in
+    /// point order; `None`: said at once.
+    pub(crate) deferred: Option<Vec<(Option<u32>, MessageKind, String)>>,
     pub(crate) scratch: Scratch,
     pub(crate) space_memo: super::exec_geom::SpaceMemo,
     group_id: usize,
@@ -114,6 +117,7 @@ impl ShadingContext {
             strings: ShadeStrings::default(),
             ran: Vec::new(),
             reported: HashSet::new(),
+            deferred: None,
             scratch: Scratch::default(),
             space_memo: Default::default(),
             group_id: 0,
@@ -396,9 +400,29 @@ impl ShadingContext {
             return i as u32;
         }
         if self.reported.insert(op) {
-            svc.message(MessageKind::Error, &range_error(g, op, i, len));
+            self.say(
+                svc,
+                Some(op),
+                MessageKind::Error,
+                &range_error(g, op, i, len),
+            );
         }
         if i < 0 { 0 } else { len.saturating_sub(1) }
+    }
+
+    /// Says `text` through `svc`, or keeps it when this is a batch lane (`key`: the
+    /// once-per-op key it was reported under, which the batch applies across its points).
+    pub(crate) fn say(
+        &mut self,
+        svc: &ServicesShim<'_>,
+        key: Option<u32>,
+        kind: MessageKind,
+        text: &str,
+    ) {
+        match &mut self.deferred {
+            Some(kept) => kept.push((key, kind, text.to_string())),
+            None => svc.message(kind, text),
+        }
     }
 
     // ---- results ----

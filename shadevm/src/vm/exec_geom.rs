@@ -255,10 +255,9 @@ impl ShadingContext {
                     }
                     None => {
                         if self.reported.insert(*op) {
-                            svc.message(
-                                MessageKind::Error,
-                                &format!("Unknown color space transformation \"{fa}\" -> \"{fb}\""),
-                            );
+                            let text =
+                                format!("Unknown color space transformation \"{fa}\" -> \"{fb}\"");
+                            self.say(svc, Some(*op), MessageKind::Error, &text);
                         }
                         for k in 0..3 {
                             put_plain(&mut self.regs.f, *dst, k, c[k as usize]);
@@ -315,10 +314,8 @@ impl ShadingContext {
                 .collect::<Vec<_>>();
             let key = u32::MAX - from.0;
             if self.reported.insert(key) {
-                svc.message(
-                    MessageKind::Error,
-                    &format!("Unknown transformation \"{}\"", names.join("\", \"")),
-                );
+                let text = format!("Unknown transformation \"{}\"", names.join("\", \""));
+                self.say(svc, Some(key), MessageKind::Error, &text);
             }
         }
         m

@@ -31,21 +31,22 @@ impl ShadingContext {
                 let text = match text {
                     Ok(t) => t,
                     Err(e) => {
-                        svc.message(MessageKind::Error, &format!("format \"{fmt}\": {e}"));
+                        let text = format!("format \"{fmt}\": {e}");
+                        self.say(svc, None, MessageKind::Error, &text);
                         return;
                     }
                 };
                 match p.kind {
-                    Message::Printf => svc.message(MessageKind::Printf, &text),
+                    Message::Printf => self.say(svc, None, MessageKind::Printf, &text),
                     // OSL prefixes what shaders report (its printf code generation).
-                    Message::Warning => svc.message(
-                        MessageKind::Warning,
-                        &format!("Shader warning [{}]: {text}", p.shader),
-                    ),
-                    Message::Error => svc.message(
-                        MessageKind::Error,
-                        &format!("Shader error [{}]: {text}", p.shader),
-                    ),
+                    Message::Warning => {
+                        let text = format!("Shader warning [{}]: {text}", p.shader);
+                        self.say(svc, None, MessageKind::Warning, &text);
+                    }
+                    Message::Error => {
+                        let text = format!("Shader error [{}]: {text}", p.shader);
+                        self.say(svc, None, MessageKind::Error, &text);
+                    }
                     Message::Format(dst) => {
                         let id = self.intern(g, &text);
                         self.regs.s[dst as usize] = id;
@@ -215,7 +216,7 @@ impl ShadingContext {
                 match NoiseKind::resolve(&name, op.periodic, NameSource::Runtime) {
                     Ok(k) => k,
                     Err(e) => {
-                        svc.message(MessageKind::Error, &e.to_string());
+                        self.say(svc, None, MessageKind::Error, &e.to_string());
                         for k in 0..op.dst.n {
                             put_plain(&mut self.regs.f, op.dst, k, 0.0);
                         }
@@ -559,7 +560,7 @@ impl ShadingContext {
         if let Err(e) = result
             && self.reported.insert(op)
         {
-            svc.message(MessageKind::Error, &e.to_string());
+            self.say(svc, Some(op), MessageKind::Error, &e.to_string());
         }
         let last = n.saturating_sub(1);
         for k in 0..dst.n {
@@ -627,13 +628,11 @@ impl ShadingContext {
             Ok(ok) => ok,
             Err(e) => {
                 if self.reported.insert(op.op) {
-                    svc.message(
-                        MessageKind::Error,
-                        &format!(
-                            "[RendererServices::get_texture_info] Invalid image file \"{}\": {}",
-                            e.path, e.reason
-                        ),
+                    let text = format!(
+                        "[RendererServices::get_texture_info] Invalid image file \"{}\": {}",
+                        e.path, e.reason
                     );
+                    self.say(svc, Some(op.op), MessageKind::Error, &text);
                 }
                 false
             }

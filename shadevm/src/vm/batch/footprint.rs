@@ -166,7 +166,11 @@ impl Footprint {
             }
             _ => return None,
         };
-        Some(p)
+        p.dedup();
+        // Copied in and out for every point: an instruction that touches a large array
+        // (an element by a run-time index) would cost more than its group gains by batching.
+        let size = p.f.len() + p.i.len() + p.s.len() + p.c.len();
+        (size <= MAX_REGISTERS).then_some(p)
     }
 
     /// The registers a native instruction (`soa::run`, or the batch loop's control flow)
@@ -398,15 +402,15 @@ impl Footprint {
     }
 }
 
-/// Adds registers `start..start + n`, each once (an overflowing run adds an index no file
-/// holds, so `within` refuses it).
+/// The most registers an instruction run lane by lane may touch.
+const MAX_REGISTERS: usize = 96;
+
+/// Adds registers `start..start + n` (an overflowing run adds an index no file holds, so
+/// `within` refuses it). A run past [`MAX_REGISTERS`] is cut there: the footprint is
+/// refused anyway.
 fn push(regs: &mut Vec<u32>, start: u32, n: u32) {
-    for k in 0..n {
-        let r = start.saturating_add(k);
-        if !regs.contains(&r) {
-            regs.push(r);
-        }
-    }
+    let n = n.min(MAX_REGISTERS as u32 + 1);
+    regs.extend((0..n).map(|k| start.saturating_add(k)));
 }
 
 /// Registers and the values a shade starts them at, packed (a few hundred bytes read per

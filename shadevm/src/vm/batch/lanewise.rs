@@ -6,7 +6,7 @@
 use glam::Vec3;
 
 use super::LANES;
-use super::soa::SoaRegs;
+use super::soa::{SoaRegs, lanes};
 use crate::noise::perlin_lanes;
 use crate::noise::{Dual2, NoiseKind};
 use crate::vm::exec_geom::normalize_d;
@@ -101,14 +101,12 @@ impl Each {
                             r.map(|x| (x + 1.0) * 0.5)
                         }
                     }
-                    _ => {
-                        std::array::from_fn(|l| if l < n { kind.eval(get3(f, p, l)) } else { 0.0 })
-                    }
+                    _ => lanes(|l| if l < n { kind.eval(get3(f, p, l)) } else { 0.0 }),
                 };
                 f[dst as usize] = v;
             }
             Each::Dot { dst, a, b } => {
-                let v: [f32; LANES] = std::array::from_fn(|l| get3(f, a, l).dot(get3(f, b, l)));
+                let v: [f32; LANES] = lanes(|l| get3(f, a, l).dot(get3(f, b, l)));
                 f[dst as usize] = v;
             }
             Each::Normalize { dst, a } => {
@@ -128,7 +126,7 @@ impl Each {
                 c,
             } => {
                 for k in 0..dst.n {
-                    let v: [f32; LANES] = std::array::from_fn(|l| {
+                    let v: [f32; LANES] = lanes(|l| {
                         math::ternary(op, get(f, a, k, l), get(f, b, k, l), get(f, c, k, l))
                     });
                     f[(dst.off + k) as usize] = v;

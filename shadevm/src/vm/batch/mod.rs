@@ -20,6 +20,8 @@ mod soa;
 
 pub(crate) use plan::Plan;
 
+use std::collections::HashSet;
+
 use super::Services;
 use super::build::{GLOBALS_LEN, ShaderGroup};
 use super::exec::{ShadingContext, result_closure, write_globals};
@@ -48,6 +50,11 @@ pub struct BatchContext {
     loaded: u64,
     /// Each lane's globals, written whole (every value of the block), then gathered.
     blocks: Box<[[f32; GLOBALS_LEN]; LANES]>,
+    /// Where the globals' block starts in the registers of the group last shaded.
+    block: usize,
+    /// The once-per-op problems the batch has reported, for the group `group`.
+    reported: HashSet<u32>,
+    group: usize,
     n: usize,
     /// Whether the results are in the lanes' own registers (the points went their own ways,
     /// or the group is shaded point by point) rather than in `soa`.
@@ -75,10 +82,19 @@ impl BatchContext {
     pub fn new() -> Self {
         BatchContext {
             soa: SoaRegs::default(),
-            lanes: (0..LANES).map(|_| ShadingContext::new()).collect(),
+            lanes: (0..LANES)
+                .map(|_| {
+                    let mut lane = ShadingContext::new();
+                    lane.deferred = Some(Vec::new());
+                    lane
+                })
+                .collect(),
             ran: Vec::new(),
             loaded: 0,
             blocks: Box::new([[0.0; GLOBALS_LEN]; LANES]),
+            block: 0,
+            reported: HashSet::new(),
+            group: 0,
             n: 0,
             in_lanes: true,
         }
@@ -95,15 +111,24 @@ impl BatchContext {
         if n == 0 {
             return;
         }
-        // Each lane begins with its own reports, so a lane meeting the group for the first
-        // time does not clear lane 0's, which every lane reports into.
+        // The batch's once-per-op reports, as one context's: for the group it shades.
+        let id = g as *const ShaderGroup as usize;
+        if id != self.group {
+            self.reported.clear();
+            self.group = id;
+        }
+        // Each lane's reports are its point's (which problems this point meets first);
+        // `say` applies the batch's across the points, in point order.
         for lane in &mut self.lanes[..n] {
             lane.begin(g);
+            lane.reported.clear();
         }
+        self.block = g.globals.block as usize;
         let Some(plan) = g.batch_plan() else {
             for l in 0..n {
-                with_lane(&mut self.lanes, l, |x| x.execute(g, &sg[l], svc[l]));
+                self.lanes[l].execute(g, &sg[l], svc[l]);
             }
+            self.say(&svc[..n]);
             return;
         };
         for lane in &mut self.lanes[..n] {
@@ -135,7 +160,7 @@ impl BatchContext {
         }
         let block = &mut self.soa.f[g.globals.block as usize..][..GLOBALS_LEN];
         for &k in plan.globals.iter() {
-            block[k] = std::array::from_fn(|l| blocks[l][k]);
+            block[k] = soa::lanes(|l| blocks[l][k]);
         }
         self.ran.clear();
         self.ran.resize(g.layers.len(), false);
@@ -150,13 +175,37 @@ impl BatchContext {
         for layer in layers.chain(g.layers.len().checked_sub(1)) {
             if self.in_lanes {
                 for l in 0..n {
-                    with_lane(&mut self.lanes, l, |x| {
-                        x.run_layer(g, layer, &sg[l], &ServicesShim(svc[l]))
-                    });
+                    self.lanes[l].run_layer(g, layer, &sg[l], &ServicesShim(svc[l]));
                 }
             } else if self.run_layer(&run, layer).is_err() {
                 self.in_lanes = true;
             }
+        }
+        self.say(&svc[..n]);
+    }
+
+    /// The lanes' messages, point by point as one context would have said them, each
+    /// once-per-op problem once for the batch (the first point's that met it).
+    fn say(&mut self, svc: &[&dyn Services]) {
+        for (lane, svc) in self.lanes.iter_mut().zip(svc) {
+            let Some(kept) = &mut lane.deferred else {
+                continue;
+            };
+            for (key, kind, text) in kept.drain(..) {
+                if key.is_none_or(|k| self.reported.insert(k)) {
+                    svc.message(kind, &text);
+                }
+            }
+        }
+    }
+
+    /// Lane `l`'s registers, whole, into its own context: the batch's registers and all
+    /// its globals (the batch holds only those its group touches).
+    fn settle(&mut self, l: usize) {
+        let x = &mut self.lanes[l];
+        self.soa.store_lane(l, &mut x.regs);
+        if let Some(block) = x.regs.f.get_mut(self.block..self.block + GLOBALS_LEN) {
+            block.copy_from_slice(&self.blocks[l]);
         }
     }
 
@@ -172,6 +221,7 @@ impl BatchContext {
     /// The closure point `lane` produced (see [`ShadingContext::result_closure`]); it lives
     /// in [`arena(lane)`](Self::arena).
     pub fn result_closure(&self, g: &ShaderGroup, lane: usize) -> ClosureRef {
+        assert!(lane < self.n, "point {lane} of a batch of {}", self.n);
         if self.in_lanes {
             self.lanes[lane].result_closure(g)
         } else {
@@ -181,13 +231,15 @@ impl BatchContext {
 
     /// The closure arena of point `lane`.
     pub fn arena(&self, lane: usize) -> &ClosureArena {
+        assert!(lane < self.n, "point {lane} of a batch of {}", self.n);
         self.lanes[lane].arena()
     }
 
     /// Point `lane`'s whole shade as a one-point context (for its symbols' values).
     pub fn lane(&mut self, lane: usize) -> &ShadingContext {
+        assert!(lane < self.n, "point {lane} of a batch of {}", self.n);
         if !self.in_lanes {
-            self.soa.store_lane(lane, &mut self.lanes[lane].regs);
+            self.settle(lane);
         }
         &self.lanes[lane]
     }
@@ -263,11 +315,9 @@ impl BatchContext {
                         // Every point finished the source layer on its own: each does the
                         // copy and the rest of this layer on its own too.
                         for l in 0..self.n {
-                            with_lane(&mut self.lanes, l, |x| {
-                                let svc = ServicesShim(run.svc[l]);
-                                x.step(g, &c.copy, &run.sg[l], &svc);
-                                x.run_from(g, layer, pc, &run.sg[l], &svc);
-                            });
+                            let (x, svc) = (&mut self.lanes[l], ServicesShim(run.svc[l]));
+                            x.step(g, &c.copy, &run.sg[l], &svc);
+                            x.run_from(g, layer, pc, &run.sg[l], &svc);
                         }
                         return Err(Diverged);
                     }
@@ -323,12 +373,10 @@ impl BatchContext {
     fn diverge(&mut self, run: &Run<'_>, layer: usize, next: impl Fn(usize) -> usize) -> Diverged {
         self.in_lanes = true;
         for l in 0..self.n {
-            let (soa, ran) = (&self.soa, &self.ran);
-            with_lane(&mut self.lanes, l, |x| {
-                soa.store_lane(l, &mut x.regs);
-                x.ran.clone_from(ran);
-                x.run_from(run.g, layer, next(l), &run.sg[l], &ServicesShim(run.svc[l]));
-            });
+            self.settle(l);
+            let x = &mut self.lanes[l];
+            x.ran.clone_from(&self.ran);
+            x.run_from(run.g, layer, next(l), &run.sg[l], &ServicesShim(run.svc[l]));
         }
         Diverged
     }
@@ -361,9 +409,7 @@ impl BatchContext {
                 for l in 0..self.n {
                     let (a, b) = (self.soa.s[from as usize][l], self.soa.s[to as usize][l]);
                     let svc = ServicesShim(run.svc[l]);
-                    let m = with_lane(&mut self.lanes, l, |x| {
-                        x.space_matrix(run.g, &run.sg[l], &svc, a, Some(b))
-                    });
+                    let m = self.lanes[l].space_matrix(run.g, &run.sg[l], &svc, a, Some(b));
                     let r = soa::Lane {
                         soa: &self.soa,
                         lane: l,
@@ -377,34 +423,15 @@ impl BatchContext {
             Step::Lane(fp) => {
                 for l in 0..self.n {
                     let soa = &mut self.soa;
-                    with_lane(&mut self.lanes, l, |x| {
-                        // SAFETY: the plan checked the footprint against the group's
-                        // image; `soa` is a copy of it and `execute` gave each lane's
-                        // registers its sizes.
-                        unsafe { fp.load(soa, l, &mut x.regs) };
-                        x.step(run.g, inst, &run.sg[l], &ServicesShim(run.svc[l]));
-                        unsafe { fp.store(&x.regs, l, soa) };
-                    });
+                    let x = &mut self.lanes[l];
+                    // SAFETY: the plan checked the footprint against the group's image;
+                    // `soa` is a copy of it and `execute` gave each lane's registers its
+                    // sizes.
+                    unsafe { fp.load(soa, l, &mut x.regs) };
+                    x.step(run.g, inst, &run.sg[l], &ServicesShim(run.svc[l]));
+                    unsafe { fp.store(&x.regs, l, soa) };
                 }
             }
         }
     }
-}
-
-/// Runs `f` on lane `l`'s context with lane 0's once-per-op reports, so a batch reports a
-/// problem once, as one context does.
-fn with_lane<R>(
-    lanes: &mut [ShadingContext],
-    l: usize,
-    f: impl FnOnce(&mut ShadingContext) -> R,
-) -> R {
-    let (first, rest) = lanes.split_at_mut(l);
-    let Some(first) = first.first_mut() else {
-        return f(&mut rest[0]);
-    };
-    let x = &mut rest[0];
-    std::mem::swap(&mut first.reported, &mut x.reported);
-    let r = f(x);
-    std::mem::swap(&mut first.reported, &mut x.reported);
-    r
 }

@@ -182,7 +182,7 @@ pub(crate) fn is_native(inst: &Inst) -> bool {
 
 /// `f` of each lane index. A plain loop: `array::from_fn` was left a call per use.
 #[inline(always)]
-fn lanes<T: Copy + Default>(f: impl Fn(usize) -> T) -> [T; LANES] {
+pub(crate) fn lanes<T: Copy + Default>(f: impl Fn(usize) -> T) -> [T; LANES] {
     let mut out = [T::default(); LANES];
     for (l, o) in out.iter_mut().enumerate() {
         *o = f(l);
