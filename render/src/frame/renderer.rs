@@ -78,6 +78,10 @@ struct ViewSampling<'a> {
 /// interleaved traversal to keep its tracks busy, few enough to stay in cache.
 const SAMPLE_BATCH: usize = 256;
 
+/// Materials of fewer instructions are shaded one camera hit at a time (a Lambert of one
+/// colour: batching cost 2% more instructions on `cubes.nsi`).
+const BATCH_MIN_INSTRUCTIONS: usize = 16;
+
 /// What the path tracer needs of a sample: the scene, the thread's state, the sample's
 /// id, and the count of discarded samples.
 type SampleShading<'s, 't> = (
@@ -1042,7 +1046,13 @@ impl Renderer {
             if cr.is_cancelled() || inst.matte {
                 continue;
             }
-            let group = Arc::as_ptr(inst.material_at(hit.triangle)) as usize;
+            let material = inst.material_at(hit.triangle);
+            // A batch's fixed cost (gathering globals, resetting registers) outweighs what
+            // it saves on a group this small: the path shades its hit alone.
+            if material.instruction_count() < BATCH_MIN_INSTRUCTIONS {
+                continue;
+            }
+            let group = Arc::as_ptr(material) as usize;
             let dir = cr.direction.normalize_or_zero().as_vec3();
             let diffs = crate::trace::path::camera_diffs(cr, hit);
             scratch.pending.push((group, (k, *hit, dir, diffs)));
