@@ -7,7 +7,7 @@
 //! a group with any other instruction is shaded one point at a time.
 
 use super::LANES;
-use super::soa::SoaRegs;
+use super::soa::{Lanes, SoaRegs};
 use crate::vm::inst::{Elem, File, Inst, MatSrc, Val};
 use crate::vm::layout::{F, Regs};
 
@@ -305,7 +305,7 @@ impl Footprint {
     #[inline]
     pub unsafe fn load(&self, soa: &SoaRegs, lane: usize, r: &mut Regs) {
         #[inline(always)]
-        unsafe fn each<T: Copy>(regs: &[u32], from: &[[T; LANES]], to: &mut [T], lane: usize) {
+        unsafe fn each<T: Copy>(regs: &[u32], from: &[Lanes<T>], to: &mut [T], lane: usize) {
             for &k in regs {
                 let k = k as usize;
                 // SAFETY: the caller's.
@@ -328,7 +328,7 @@ impl Footprint {
     #[inline]
     pub unsafe fn store(&self, r: &Regs, lane: usize, soa: &mut SoaRegs) {
         #[inline(always)]
-        unsafe fn each<T: Copy>(regs: &[u32], from: &[T], to: &mut [[T; LANES]], lane: usize) {
+        unsafe fn each<T: Copy>(regs: &[u32], from: &[T], to: &mut [Lanes<T>], lane: usize) {
             for &k in regs {
                 let k = k as usize;
                 // SAFETY: the caller's.
@@ -430,10 +430,10 @@ impl Resets {
     /// `soa` has the sizes of the image the resets were taken from.
     pub unsafe fn apply(&self, soa: &mut SoaRegs) {
         #[inline(always)]
-        unsafe fn each<T: Copy>(resets: &[(u32, T)], to: &mut [[T; LANES]]) {
+        unsafe fn each<T: Copy>(resets: &[(u32, T)], to: &mut [Lanes<T>]) {
             for &(k, v) in resets {
                 // SAFETY: the caller's (`resets` checked the registers against the image).
-                unsafe { *to.get_unchecked_mut(k as usize) = [v; LANES] };
+                unsafe { *to.get_unchecked_mut(k as usize) = Lanes([v; LANES]) };
             }
         }
         // SAFETY: the caller's.

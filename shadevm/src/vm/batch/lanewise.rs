@@ -6,7 +6,7 @@
 use glam::Vec3;
 
 use super::LANES;
-use super::soa::{SoaRegs, lanes};
+use super::soa::{Lanes, SoaRegs, lanes};
 use crate::noise::perlin_lanes;
 use crate::noise::{Dual2, NoiseKind};
 use crate::vm::exec_geom::normalize_d;
@@ -103,11 +103,11 @@ impl Each {
                     }
                     _ => lanes(|l| if l < n { kind.eval(get3(f, p, l)) } else { 0.0 }),
                 };
-                f[dst as usize] = v;
+                f[dst as usize] = Lanes(v);
             }
             Each::Dot { dst, a, b } => {
                 let v: [f32; LANES] = lanes(|l| get3(f, a, l).dot(get3(f, b, l)));
-                f[dst as usize] = v;
+                f[dst as usize] = Lanes(v);
             }
             Each::Normalize { dst, a } => {
                 for l in 0..n {
@@ -129,7 +129,7 @@ impl Each {
                     let v: [f32; LANES] = lanes(|l| {
                         math::ternary(op, get(f, a, k, l), get(f, b, k, l), get(f, c, k, l))
                     });
-                    f[(dst.off + k) as usize] = v;
+                    f[(dst.off + k) as usize] = Lanes(v);
                 }
             }
             Each::Backfacing { dst } => {
@@ -143,11 +143,11 @@ impl Each {
 
 /// Value `k` of operand `o` on lane `l` (a one-value operand broadcasts), as `access::get`.
 #[inline(always)]
-fn get(f: &[[f32; LANES]], o: F, k: u32, l: usize) -> f32 {
+fn get(f: &[Lanes<f32>], o: F, k: u32, l: usize) -> f32 {
     f[(o.off + if o.n == 1 { 0 } else { k }) as usize][l]
 }
 
 #[inline(always)]
-fn get3(f: &[[f32; LANES]], o: F, l: usize) -> Vec3 {
+fn get3(f: &[Lanes<f32>], o: F, l: usize) -> Vec3 {
     Vec3::new(get(f, o, 0, l), get(f, o, 1, l), get(f, o, 2, l))
 }

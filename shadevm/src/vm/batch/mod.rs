@@ -160,7 +160,7 @@ impl BatchContext {
         }
         let block = &mut self.soa.f[g.globals.block as usize..][..GLOBALS_LEN];
         for &k in plan.globals.iter() {
-            block[k] = soa::lanes(|l| blocks[l][k]);
+            block[k] = soa::Lanes(soa::lanes(|l| blocks[l][k]));
         }
         self.ran.clear();
         self.ran.resize(g.layers.len(), false);

@@ -18,23 +18,45 @@ use crate::vm::strings::StrId;
 pub(crate) type Lf = [f32; LANES];
 pub(crate) type Li = [i32; LANES];
 
+/// One register of every lane, aligned to its size: a load of it never straddles two cache
+/// lines (with the allocator's 16-byte alignment, every other register did, and a run's
+/// speed depended on where its registers landed).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(32))]
+pub(crate) struct Lanes<T>(pub [T; LANES]);
+
+impl<T> std::ops::Deref for Lanes<T> {
+    type Target = [T; LANES];
+    #[inline(always)]
+    fn deref(&self) -> &[T; LANES] {
+        &self.0
+    }
+}
+
+impl<T> std::ops::DerefMut for Lanes<T> {
+    #[inline(always)]
+    fn deref_mut(&mut self) -> &mut [T; LANES] {
+        &mut self.0
+    }
+}
+
 /// Register files of a batch: entry `k` holds register `k` of each lane.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SoaRegs {
-    pub f: Vec<Lf>,
-    pub i: Vec<Li>,
-    pub s: Vec<[StrId; LANES]>,
-    pub c: Vec<[ClosureRef; LANES]>,
+    pub f: Vec<Lanes<f32>>,
+    pub i: Vec<Lanes<i32>>,
+    pub s: Vec<Lanes<StrId>>,
+    pub c: Vec<Lanes<ClosureRef>>,
 }
 
 impl SoaRegs {
     /// Every lane a copy of `r`.
     pub fn broadcast(r: &Regs) -> SoaRegs {
         SoaRegs {
-            f: r.f.iter().map(|&x| [x; LANES]).collect(),
-            i: r.i.iter().map(|&x| [x; LANES]).collect(),
-            s: r.s.iter().map(|&x| [x; LANES]).collect(),
-            c: r.c.iter().map(|&x| [x; LANES]).collect(),
+            f: r.f.iter().map(|&x| Lanes([x; LANES])).collect(),
+            i: r.i.iter().map(|&x| Lanes([x; LANES])).collect(),
+            s: r.s.iter().map(|&x| Lanes([x; LANES])).collect(),
+            c: r.c.iter().map(|&x| Lanes([x; LANES])).collect(),
         }
     }
 
@@ -48,7 +70,7 @@ impl SoaRegs {
 
     /// Lane `lane`'s registers, whole, into `r` (which has this batch's sizes).
     pub fn store_lane(&self, lane: usize, r: &mut Regs) {
-        fn each<T: Copy>(from: &[[T; LANES]], to: &mut [T], lane: usize) {
+        fn each<T: Copy>(from: &[Lanes<T>], to: &mut [T], lane: usize) {
             for (t, f) in to.iter_mut().zip(from) {
                 *t = f[lane];
             }
@@ -66,7 +88,7 @@ impl SoaRegs {
     #[inline(always)]
     pub(crate) unsafe fn fa(&self, k: u32) -> Lf {
         // SAFETY: the caller's.
-        unsafe { *self.f.get_unchecked(k as usize) }
+        unsafe { self.f.get_unchecked(k as usize).0 }
     }
 
     /// # Safety
@@ -74,7 +96,7 @@ impl SoaRegs {
     #[inline(always)]
     pub(crate) unsafe fn set_fa(&mut self, k: u32, v: Lf) {
         // SAFETY: the caller's.
-        unsafe { *self.f.get_unchecked_mut(k as usize) = v }
+        unsafe { *self.f.get_unchecked_mut(k as usize) = Lanes(v) }
     }
 
     /// Int register `k` of every lane.
@@ -84,7 +106,7 @@ impl SoaRegs {
     #[inline(always)]
     pub(crate) unsafe fn ia(&self, k: u32) -> Li {
         // SAFETY: the caller's.
-        unsafe { *self.i.get_unchecked(k as usize) }
+        unsafe { self.i.get_unchecked(k as usize).0 }
     }
 
     /// # Safety
@@ -92,7 +114,7 @@ impl SoaRegs {
     #[inline(always)]
     pub(crate) unsafe fn set_ia(&mut self, k: u32, v: Li) {
         // SAFETY: the caller's.
-        unsafe { *self.i.get_unchecked_mut(k as usize) = v }
+        unsafe { *self.i.get_unchecked_mut(k as usize) = Lanes(v) }
     }
 
     /// `op` of float registers `a` and `b` on every lane, as ints (0 or 1).
@@ -284,7 +306,9 @@ macro_rules! native_match {
             Inst::NullC { dst, n } => {
                 let (d, n) = (dst as usize, n as usize);
                 if let Some(run) = r.c.get_mut(d..d + n) {
-                    run.fill([$crate::closure::ClosureRef::NULL; $crate::vm::batch::LANES]);
+                    run.fill($crate::vm::batch::soa::Lanes(
+                        [$crate::closure::ClosureRef::NULL; $crate::vm::batch::LANES],
+                    ));
                 }
             }
             $($arms)*
