@@ -164,34 +164,42 @@ impl Layout {
     }
 }
 
+/// The receivers of the scene's overrides: every attributes node an instance's resolved
+/// attributes (or a faceset's) hold a conditional winner for.
+fn override_receivers<'a>(records: impl Iterator<Item = &'a InstanceRecord>) -> HashSet<Entity> {
+    let mut receivers = HashSet::new();
+    for r in records {
+        for set in std::iter::once(&r.attributes).chain(r.facesets.iter().map(|f| &f.attributes)) {
+            receivers.extend(set.values().flat_map(|v| v.conditional.iter().map(|c| c.0)));
+        }
+    }
+    receivers
+}
+
+/// Whether a record holds a conditional winner (an override) anywhere.
+fn has_overrides(r: &InstanceRecord) -> bool {
+    std::iter::once(&r.attributes)
+        .chain(r.facesets.iter().map(|f| &f.attributes))
+        .any(|set| set.values().any(|v| !v.conditional.is_empty()))
+}
+
 impl Engine {
-    /// Fills each instance's [`InstanceRecord::carries`]: the receivers of the scene's
-    /// overrides among the attributes nodes on its path. Overrides change only with
-    /// connections, which rebuild the snapshot, so a patch keeps these.
-    fn carried_overrides(&self, instances: &mut [(InstanceRecord, PathId)]) {
-        let mut receivers: HashSet<Entity> = HashSet::new();
-        for (r, _) in instances.iter() {
-            let sets =
-                std::iter::once(&r.attributes).chain(r.facesets.iter().map(|f| &f.attributes));
-            for set in sets {
-                receivers.extend(set.values().flat_map(|v| v.conditional.iter().map(|c| c.0)));
-            }
-        }
+    /// What an instance on path `path` carries ([`InstanceRecord::carries`]): the
+    /// `receivers` of the scene's overrides among the attributes nodes on its path.
+    fn carries(&self, receivers: &HashSet<Entity>, path: PathId) -> Arc<[Entity]> {
         if receivers.is_empty() {
-            return;
+            return Arc::from([]);
         }
-        for (r, p) in instances.iter_mut() {
-            let mut carried: Vec<Entity> = self
-                .paths
-                .chain(*p)
-                .into_iter()
-                .flat_map(|(e, _)| crate::sources::attribute_sources(&self.world, e))
-                .filter(|a| receivers.contains(a))
-                .collect();
-            carried.sort();
-            carried.dedup();
-            r.carries = carried.into();
-        }
+        let mut carried: Vec<Entity> = self
+            .paths
+            .chain(path)
+            .into_iter()
+            .flat_map(|(e, _)| crate::sources::attribute_sources(&self.world, e))
+            .filter(|a| receivers.contains(a))
+            .collect();
+        carried.sort();
+        carried.dedup();
+        carried.into()
     }
 
     /// The lights of an output layer's `lightset`, with sets expanded.
@@ -370,16 +378,27 @@ impl Engine {
                 snap.geometries[g] = self.geometry_record(*e, &snap.geometries[g].ty)?;
             }
         }
+        // An attribute edit can make an override win or lose (a priority, a value), which
+        // changes what every instance carries.
+        let mut overrides = false;
         for p in std::mem::take(&mut layout.recomputed) {
             let (Some(&i), Some(node)) = (layout.instances.get(p), self.paths.nodes.get(p)) else {
                 continue;
             };
             let record = &mut snap.instances[i];
+            overrides |= has_overrides(record);
             layout.remove_slots(record.slots().into_iter());
             record.world = node.world.clone();
             record.attributes = node.attrs.clone();
             record.facesets = node.facesets.clone();
             layout.add_slots(record.slots().into_iter());
+            overrides |= has_overrides(record);
+        }
+        if overrides {
+            let receivers = override_receivers(snap.instances.iter());
+            for (p, &i) in layout.instances.iter() {
+                snap.instances[i].carries = self.carries(&receivers, p);
+            }
         }
         // Unviewed screens depend only on the structure: kept.
         snap.generation = self.generation;
@@ -439,7 +458,10 @@ impl Engine {
             handles.retain(|k, _| seen.contains_key(k));
         }
         self.caches.path_handles = handles;
-        self.carried_overrides(&mut instances);
+        let receivers = override_receivers(instances.iter().map(|(r, _)| r));
+        for (r, p) in &mut instances {
+            r.carries = self.carries(&receivers, *p);
+        }
         instances.sort_by(|(a, _), (b, _)| a.id.cmp(&b.id).then_with(|| a.path.cmp(&b.path)));
         let instances = instances
             .into_iter()
