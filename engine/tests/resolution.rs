@@ -376,6 +376,48 @@ fn ghost_scene() -> Scene {
     Scene::quiet(&(triangle("body") + &triangle("hat") + &triangle("mirror") + GHOST_SCENE))
 }
 
+/// Each instance's path and how many override receivers it carries, from a snapshot.
+fn carried(s: &mut Scene) -> Vec<(Vec<String>, usize)> {
+    let snap = s.engine.snapshot();
+    let mut out: Vec<_> = (snap.instances.iter())
+        .map(|i| (strings(&i.path), i.carries.len()))
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn an_override_that_stops_winning_is_carried_no_more() {
+    // The mirror carries its override's receiver while the override wins somewhere. Once
+    // the ghost's and the hat's own visibility outrank it (priority 3 over its 2), nothing
+    // is carried: in the snapshot patched after the edit as in one built from scratch.
+    let mut s = ghost_scene();
+    let before = carried(&mut s);
+    let mirror = |c: &[(Vec<String>, usize)]| {
+        c.iter()
+            .find(|(p, _)| p.last().map(String::as_str) == Some("mirror"))
+            .map(|(_, n)| *n)
+    };
+    assert_eq!(mirror(&before), Some(1), "{before:?}");
+    let edit = r#"
+SetAttribute "ghost_attributes" "visibility.priority" "int" 1 3
+SetAttribute "hat_attributes" "visibility.priority" "int" 1 3
+"#;
+    s.sync(edit);
+    s.expect_quiet();
+    let after = carried(&mut s);
+    assert!(after.iter().all(|(_, n)| *n == 0), "{after:?}");
+    let mut fresh = Scene::quiet(
+        &(triangle("body") + &triangle("hat") + &triangle("mirror") + GHOST_SCENE + edit),
+    );
+    assert_eq!(carried(&mut fresh), after);
+    // And back: the override wins again and is carried again.
+    s.sync(
+        "DeleteAttribute \"ghost_attributes\" \"visibility.priority\"\nDeleteAttribute \"hat_attributes\" \"visibility.priority\"",
+    );
+    assert_eq!(carried(&mut s), before);
+}
+
 #[test]
 fn ghost_is_invisible_except_from_the_mirror() {
     let s = ghost_scene();
