@@ -13,7 +13,7 @@
 
 mod scene_support;
 
-use scene_support::{red, render_quietly as render, scratch, shader};
+use scene_support::{camera_at_z5, red, render_quietly as render, scratch, shader};
 use std::path::{Path, PathBuf};
 
 const KD: f64 = 0.8;
@@ -27,18 +27,7 @@ fn out_path(name: &str) -> PathBuf {
 fn base(file: &Path, res: u32, spp: u32) -> String {
     format!(
         r#"
-Create "camxf" "transform"
-SetAttribute "camxf" "transformationmatrix" "doublematrix" 1 [1 0 0 0 0 1 0 0 0 0 1 0 0 0 5 1]
-Connect "camxf" "" ".root" "objects"
-Create "cam" "perspectivecamera"
-SetAttribute "cam" "fov" "float" 1 90
-Connect "cam" "" "camxf" "objects"
-Create "scr" "screen"
-SetAttribute "scr" "resolution" "int[2]" 1 [{res} {res}] "oversampling" "int" 1 {spp}
-Connect "scr" "" "cam" "screens"
-Create "drv" "outputdriver"
-SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{file}"
-Create "beauty" "outputlayer"
+{camera}Create "beauty" "outputlayer"
 SetAttribute "beauty" "variablename" "string" 1 "Ci" "scalarformat" "string" 1 "float" "layername" "string" 1 "beauty"
 Connect "drv" "" "beauty" "outputdrivers"
 Connect "beauty" "" "scr" "outputlayers"
@@ -51,7 +40,7 @@ Create "a" "attributes"
 Connect "lam" "Ci" "a" "surfaceshader"
 Connect "a" "" "q" "geometryattributes"
 "#,
-        file = file.display(),
+        camera = camera_at_z5(file, res, spp),
         lambert = shader("lambert.oso"),
     )
 }

@@ -7,7 +7,7 @@
 
 mod scene_support;
 
-use scene_support::{reds as layers, render_quietly as render, scratch, shader};
+use scene_support::{camera_at_z5, reds as layers, render_quietly as render, scratch, shader};
 use std::path::Path;
 
 /// A layer `name` of `Ci` with the light set `lights` (handles connected to its
@@ -32,18 +32,7 @@ Connect "{name}" "" "scr" "outputlayers"
 fn scene(file: &Path) -> String {
     let mut s = format!(
         r#"
-Create "camxf" "transform"
-SetAttribute "camxf" "transformationmatrix" "doublematrix" 1 [1 0 0 0 0 1 0 0 0 0 1 0 0 0 5 1]
-Connect "camxf" "" ".root" "objects"
-Create "cam" "perspectivecamera"
-SetAttribute "cam" "fov" "float" 1 90
-Connect "cam" "" "camxf" "objects"
-Create "scr" "screen"
-SetAttribute "scr" "resolution" "int[2]" 1 [24 24] "oversampling" "int" 1 16
-Connect "scr" "" "cam" "screens"
-Create "drv" "outputdriver"
-SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{file}"
-Create "q" "mesh"
+{camera}Create "q" "mesh"
 SetAttribute "q" "nvertices" "int" 1 4 "P" "point" 4 [ -20 -20 0  20 -20 0  20 20 0  -20 20 0 ]
 Connect "q" "" ".root" "objects"
 Create "lam" "shader"
@@ -80,7 +69,7 @@ Create "mix" "set"
 Connect "L" "" "mix" "members"
 Connect "nest" "" "mix" "members"
 "#,
-        file = file.display(),
+        camera = camera_at_z5(file, 24, 16),
         lambert = shader("lambert.oso"),
         emitter = shader("emitter.oso"),
         env = shader("environmentlight.oso"),

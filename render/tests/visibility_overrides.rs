@@ -6,7 +6,7 @@
 
 mod scene_support;
 
-use scene_support::{only_red, render_quietly, scratch, shader};
+use scene_support::{camera_at_z5, only_red, render_quietly, scratch, shader};
 use std::path::Path;
 
 /// Renders `nsi`, which writes `path`; its red channel.
@@ -21,19 +21,8 @@ fn render(nsi: &str, path: &Path) -> Vec<f64> {
 fn scene(file: &Path, ghost: i32, over: &str) -> String {
     format!(
         r#"
-Create "camxf" "transform"
-SetAttribute "camxf" "transformationmatrix" "doublematrix" 1 [1 0 0 0 0 1 0 0 0 0 1 0 0 0 5 1]
-Connect "camxf" "" ".root" "objects"
-Create "cam" "perspectivecamera"
-SetAttribute "cam" "fov" "float" 1 90
-Connect "cam" "" "camxf" "objects"
-Create "scr" "screen"
-SetAttribute "scr" "resolution" "int[2]" 1 [48 48] "oversampling" "int" 1 4
-Connect "scr" "" "cam" "screens"
-Create "lci" "outputlayer"
+{camera}Create "lci" "outputlayer"
 SetAttribute "lci" "variablename" "string" 1 "Ci" "scalarformat" "string" 1 "float"
-Create "drv" "outputdriver"
-SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{file}"
 Connect "drv" "" "lci" "outputdrivers"
 Connect "lci" "" "scr" "outputlayers"
 SetAttribute ".global" "maximumraydepth.reflection" "int" 1 2
@@ -60,7 +49,7 @@ Connect "met" "Ci" "mirror_attribute" "surfaceshader"
 Connect "mirror_attribute" "" "mirror" "geometryattributes"
 {over}
 "#,
-        file = file.display(),
+        camera = camera_at_z5(file, 48, 4),
         emitter = shader("emitter.oso"),
         metal = shader("metal.oso"),
     )

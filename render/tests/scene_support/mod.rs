@@ -131,3 +131,24 @@ Connect "layer" "" "scr" "outputlayers"
 "#
     )
 }
+
+/// A perspective camera (fov 90°) at z = 5 looking down −Z, its screen of `res`² pixels
+/// and `spp` samples each, and an EXR driver `drv` into `file`; the caller adds layers.
+pub fn camera_at_z5(file: &Path, res: u32, spp: u32) -> String {
+    format!(
+        r#"
+Create "camxf" "transform"
+SetAttribute "camxf" "transformationmatrix" "doublematrix" 1 [1 0 0 0 0 1 0 0 0 0 1 0 0 0 5 1]
+Connect "camxf" "" ".root" "objects"
+Create "cam" "perspectivecamera"
+SetAttribute "cam" "fov" "float" 1 90
+Connect "cam" "" "camxf" "objects"
+Create "scr" "screen"
+SetAttribute "scr" "resolution" "int[2]" 1 [{res} {res}] "oversampling" "int" 1 {spp}
+Connect "scr" "" "cam" "screens"
+Create "drv" "outputdriver"
+SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{file}"
+"#,
+        file = file.display()
+    )
+}

@@ -7,7 +7,7 @@ use super::inst::{
     ClosureOp, EnvironmentOp, GetAttr, Inst, Message, NoiseOp, SplineOp, TexOption, TextureInfoOp,
     TextureOp, Val,
 };
-use super::layout::Class;
+use super::layout::{Class, F};
 use super::lower::Lowerer;
 use crate::closure::ParamType;
 use crate::noise::{NameSource, NoiseKind};
@@ -435,16 +435,7 @@ impl Lowerer<'_> {
         let s = self.fl(pc, self.slot(a[2]))?;
         let t = self.fl(pc, self.slot(a[3]))?;
         let mut rest = &a[4..];
-        let derivs = if rest.len() >= 4 && !self.is_string(rest[0]) {
-            let mut f = [s; 4];
-            for (k, x) in rest[..4].iter().enumerate() {
-                f[k] = self.fl(pc, self.slot(*x))?;
-            }
-            rest = &rest[4..];
-            Some(f)
-        } else {
-            None
-        };
+        let derivs = self.explicit_derivs::<4>(pc, &mut rest)?;
         let (options, op) = self.lookup_tail(pc, rest, d, "texture")?;
         self.emit(Inst::Texture(Box::new(TextureOp {
             dst: d.f(),
@@ -467,13 +458,7 @@ impl Lowerer<'_> {
         let file = self.slot(a[1]).off;
         let r = self.fl(pc, self.slot(a[2]))?;
         let mut rest = &a[3..];
-        let derivs = if rest.len() >= 2 && !self.is_string(rest[0]) {
-            let (x, y) = (self.slot(rest[0]), self.slot(rest[1]));
-            rest = &rest[2..];
-            Some([self.fl(pc, x)?, self.fl(pc, y)?])
-        } else {
-            None
-        };
+        let derivs = self.explicit_derivs::<2>(pc, &mut rest)?;
         if r.n != 3 || derivs.is_some_and(|d| d.iter().any(|f| f.n != 3)) {
             return Err(self.err(pc, "the direction and its derivatives must be vectors"));
         }
@@ -487,6 +472,24 @@ impl Lowerer<'_> {
             op,
         })));
         Ok(())
+    }
+
+    /// A lookup's `N` explicit derivative operands after its coordinates, taken from the
+    /// front of `rest` when they are there (the options start with a string name).
+    fn explicit_derivs<const N: usize>(
+        &mut self,
+        pc: u32,
+        rest: &mut &[SymbolId],
+    ) -> Result<Option<[F; N]>, GroupError> {
+        if rest.len() < N || self.is_string(rest[0]) {
+            return Ok(None);
+        }
+        let mut f = [F::default(); N];
+        for (k, x) in rest[..N].iter().enumerate() {
+            f[k] = self.fl(pc, self.slot(*x))?;
+        }
+        *rest = &rest[N..];
+        Ok(Some(f))
     }
 
     /// What a texture lookup (`what`) has after its coordinates: its options, a check of

@@ -49,7 +49,7 @@ impl Slot {
 
 /// A float operand: `n` values at `off`; when `dstride` is not 0 the x and y partials of
 /// value `k` are at `off + k + dstride` and `off + k + 2·dstride`.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
 pub struct F {
     pub off: u32,
     pub n: u32,

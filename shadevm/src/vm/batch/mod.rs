@@ -120,7 +120,6 @@ impl BatchContext {
         // Each lane's reports are its point's (which problems this point meets first);
         // `say` applies the batch's across the points, in point order.
         for lane in &mut self.lanes[..n] {
-            lane.begin(g);
             lane.reported.clear();
         }
         self.block = g.globals.block as usize;
@@ -132,6 +131,7 @@ impl BatchContext {
             return;
         };
         for lane in &mut self.lanes[..n] {
+            lane.begin(g);
             let r = &lane.regs;
             if (r.f.len(), r.i.len(), r.s.len(), r.c.len())
                 != (
