@@ -13,7 +13,7 @@
 
 mod scene_support;
 
-use scene_support::{camera_at_z5, red, render_quietly as render, scratch, shader};
+use scene_support::{camera_at_z5, lambert_quad, red, render_quietly as render, scratch, shader};
 use std::path::{Path, PathBuf};
 
 const KD: f64 = 0.8;
@@ -31,17 +31,9 @@ fn base(file: &Path, res: u32, spp: u32) -> String {
 SetAttribute "beauty" "variablename" "string" 1 "Ci" "scalarformat" "string" 1 "float" "layername" "string" 1 "beauty"
 Connect "drv" "" "beauty" "outputdrivers"
 Connect "beauty" "" "scr" "outputlayers"
-Create "q" "mesh"
-SetAttribute "q" "nvertices" "int" 1 4 "P" "point" 4 [ -20 -20 0  20 -20 0  20 20 0  -20 20 0 ]
-Connect "q" "" ".root" "objects"
-Create "lam" "shader"
-SetAttribute "lam" "shaderfilename" "string" 1 "{lambert}"
-Create "a" "attributes"
-Connect "lam" "Ci" "a" "surfaceshader"
-Connect "a" "" "q" "geometryattributes"
-"#,
+{quad}"#,
+        quad = lambert_quad(),
         camera = camera_at_z5(file, res, spp),
-        lambert = shader("lambert.oso"),
     )
 }
 

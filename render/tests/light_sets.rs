@@ -7,7 +7,9 @@
 
 mod scene_support;
 
-use scene_support::{camera_at_z5, reds as layers, render_quietly as render, scratch, shader};
+use scene_support::{
+    camera_at_z5, lambert_quad, reds as layers, render_quietly as render, scratch, shader,
+};
 use std::path::Path;
 
 /// A layer `name` of `Ci` with the light set `lights` (handles connected to its
@@ -32,15 +34,7 @@ Connect "{name}" "" "scr" "outputlayers"
 fn scene(file: &Path) -> String {
     let mut s = format!(
         r#"
-{camera}Create "q" "mesh"
-SetAttribute "q" "nvertices" "int" 1 4 "P" "point" 4 [ -20 -20 0  20 -20 0  20 20 0  -20 20 0 ]
-Connect "q" "" ".root" "objects"
-Create "lam" "shader"
-SetAttribute "lam" "shaderfilename" "string" 1 "{lambert}"
-Create "a" "attributes"
-Connect "lam" "Ci" "a" "surfaceshader"
-Connect "a" "" "q" "geometryattributes"
-Create "em" "shader"
+{camera}{quad}Create "em" "shader"
 SetAttribute "em" "shaderfilename" "string" 1 "{emitter}" "power" "float" 1 40
 Create "la" "attributes"
 SetAttribute "la" "visibility.camera" "int" 1 0
@@ -69,8 +63,8 @@ Create "mix" "set"
 Connect "L" "" "mix" "members"
 Connect "nest" "" "mix" "members"
 "#,
+        quad = lambert_quad(),
         camera = camera_at_z5(file, 24, 16),
-        lambert = shader("lambert.oso"),
         emitter = shader("emitter.oso"),
         env = shader("environmentlight.oso"),
     );

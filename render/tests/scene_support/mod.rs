@@ -152,3 +152,21 @@ SetAttribute "drv" "drivername" "string" 1 "exr" "imagefilename" "string" 1 "{fi
         file = file.display()
     )
 }
+
+/// A white Lambert quad `q` of 40 × 40 units at z = 0, facing +Z (the camera of
+/// [`camera_at_z5`] sees it fill the frame).
+pub fn lambert_quad() -> String {
+    format!(
+        r#"
+Create "q" "mesh"
+SetAttribute "q" "nvertices" "int" 1 4 "P" "point" 4 [ -20 -20 0  20 -20 0  20 20 0  -20 20 0 ]
+Connect "q" "" ".root" "objects"
+Create "lam" "shader"
+SetAttribute "lam" "shaderfilename" "string" 1 "{lambert}"
+Create "a" "attributes"
+Connect "lam" "Ci" "a" "surfaceshader"
+Connect "a" "" "q" "geometryattributes"
+"#,
+        lambert = shader("lambert.oso")
+    )
+}
